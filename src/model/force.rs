@@ -7,20 +7,39 @@
 
 use super::geometry::Projectile;
 use super::params::{FreeSurface, ModelParams, StressLaw};
-use super::surface::Surface;
+use super::surface::{Ring, Surface};
 use super::target::Target;
-use super::tunnel::Tunnel;
+use super::tunnel::{Head, Tunnel};
 
 /// C1 smooth step: 0 for x <= 0, 1 for x >= 1, 3x^2 - 2x^3 between.
 #[inline]
 pub fn smoothstep(x: f64) -> f64 {
-    if x <= 0.0 {
-        0.0
-    } else if x >= 1.0 {
-        1.0
-    } else {
-        x * x * (3.0 - 2.0 * x)
-    }
+    // Branch-free: at the clamped ends the polynomial gives exactly 0 and 1.
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// Elements of a ring that [`ForceLaw::eval`] computes side by side, branch-free, before adding
+/// their contributions in element order.
+const LANES: usize = 8;
+
+/// What the elements of one ring share for one state: the state, the pitch and the ring's
+/// rotated axial position and normal.
+struct RingState {
+    y: f64,
+    vx: f64,
+    vy: f64,
+    om: f64,
+    sn: f64,
+    c: f64,
+    xa_sn: f64,
+    xa_c: f64,
+    na_c: f64,
+    na_sn: f64,
+    static_pa: f64,
+    area: f64,
+    inv_veps: f64,
+    veps2: f64,
 }
 
 /// Everything the force evaluation needs, fixed for one shot.
@@ -102,7 +121,7 @@ impl ForceLaw {
 
     /// Factor of the free surface (and of the rear face of a slab) at depth `z` below the front
     /// face: returns (factor on the whole stress, factor on the static term, on the inertial term).
-    #[inline]
+    #[inline(always)]
     fn surface_factors(&self, z: f64) -> (f64, f64, f64) {
         let zb = self.thickness - z;
         match self.mode {
@@ -133,7 +152,313 @@ impl ForceLaw {
 
     /// Force (Fx, Fy) and moment Mz on the body for state [x, y, vx, vy, phi, omega]; with a
     /// tunnel, shank elements bear only where they lie outside it.
+    ///
+    /// A ring wholly above the surface (or below a slab) is skipped; the others are taken
+    /// [`LANES`] elements at a time, each element's contribution computed without branches (an
+    /// element out of the target or moving out of it contributes -0, which leaves a sum
+    /// unchanged) and added in element order, so the sums are those of the element-by-element
+    /// loop to the last bit.
     pub fn eval(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has just been found to support AVX2.
+                return unsafe { self.eval_avx2(surf, s, tunnel) };
+            }
+        }
+        self.eval_generic(surf, s, tunnel)
+    }
+
+    /// [`ForceLaw::eval`] compiled for AVX2 (4 lanes a vector instead of SSE2's 2). The same
+    /// IEEE operations in the same order (Rust never fuses a multiply and an add on its own), so
+    /// the same bits as on any other CPU. (AVX-512 was measured slower here.)
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx")]
+    unsafe fn eval_avx2(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
+        self.eval_generic(surf, s, tunnel)
+    }
+
+    /// [`ForceLaw::eval`] for any CPU (inlined into the AVX2 version).
+    #[inline(always)]
+    fn eval_generic(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
+        let (y, vx, vy, phi, om) = (s[1], s[2], s[3], s[4], s[5]);
+        let head = tunnel.map(|t| t.head(s));
+        let (sn, c) = phi.sin_cos();
+        let ac = c.abs();
+        let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
+        let inv_veps = 1.0 / self.v_eps;
+        let veps2 = self.v_eps * self.v_eps;
+        for ring in &surf.rings {
+            let yc = y + ring.xa * sn;
+            let half = ring.r * ac;
+            if yc - half >= 0.0 || yc + half <= -self.thickness {
+                continue;
+            }
+            if let (Some(t), Some(h)) = (tunnel, head) {
+                if !ring.nose {
+                    [fx, fy, mz] = self.tunnel_ring(surf, ring, s, t, &h, [fx, fy, mz]);
+                    continue;
+                }
+            }
+            let rs = RingState {
+                y,
+                vx,
+                vy,
+                om,
+                sn,
+                c,
+                xa_sn: ring.xa * sn,
+                xa_c: ring.xa * c,
+                na_c: ring.na * c,
+                na_sn: ring.na * sn,
+                static_pa: self.sfc * ring.static_factor,
+                area: ring.area,
+                inv_veps,
+                veps2,
+            };
+            let mut i = ring.start;
+            while i < ring.end {
+                let n = (ring.end - i).min(LANES);
+                // A full chunk straight from the tables, a short one padded with zeros.
+                let (out, bears) = if n == LANES {
+                    let take = |v: &[f64]| -> [f64; LANES] {
+                        v[i..i + LANES]
+                            .try_into()
+                            .expect("a slice of LANES elements")
+                    };
+                    self.lanes(&rs, &take(&surf.xt), &take(&surf.nt), &take(&surf.nz), n)
+                } else {
+                    let pad = |v: &[f64]| -> [f64; LANES] {
+                        let mut a = [0.0; LANES];
+                        a[..n].copy_from_slice(&v[i..i + n]);
+                        a
+                    };
+                    self.lanes(&rs, &pad(&surf.xt), &pad(&surf.nt), &pad(&surf.nz), n)
+                };
+                for l in 0..n {
+                    if bears[l] {
+                        fx += out[0][l];
+                        fy += out[1][l];
+                        mz += out[2][l];
+                    }
+                }
+                i += n;
+            }
+        }
+        [fx, fy, mz]
+    }
+
+    /// Contributions (force x, force y, moment) of up to [`LANES`] elements of one ring, and
+    /// which of them bear (among the first `n`: inside the target, moving into it, not switched
+    /// off). Written as passes over the lanes with no branch inside a pass, so each vectorises.
+    #[inline(always)]
+    fn lanes(
+        &self,
+        k: &RingState,
+        xt: &[f64; LANES],
+        nt: &[f64; LANES],
+        nz: &[f64; LANES],
+        n: usize,
+    ) -> ([[f64; LANES]; 3], [bool; LANES]) {
+        let mut ry = [0.0; LANES];
+        let mut yi = [0.0; LANES];
+        let mut rx = [0.0; LANES];
+        let mut nx = [0.0; LANES];
+        let mut ny = [0.0; LANES];
+        let mut vix = [0.0; LANES];
+        let mut viy = [0.0; LANES];
+        let mut vn = [0.0; LANES];
+        for l in 0..LANES {
+            ry[l] = k.xa_sn + xt[l] * k.c;
+            yi[l] = k.y + ry[l];
+            rx[l] = k.xa_c - xt[l] * k.sn;
+            nx[l] = k.na_c - nt[l] * k.sn;
+            ny[l] = k.na_sn + nt[l] * k.c;
+            vix[l] = k.vx - k.om * ry[l];
+            viy[l] = k.vy + k.om * rx[l];
+            vn[l] = vix[l] * nx[l] + viy[l] * ny[l];
+        }
+        let (g, g_s, g_d) = if self.thickness.is_finite() {
+            self.surface_lanes::<true>(&yi)
+        } else {
+            self.surface_lanes::<false>(&yi)
+        };
+        let mut w = [0.0; LANES];
+        for l in 0..LANES {
+            let stat = k.static_pa * smoothstep(vn[l] * k.inv_veps) * g_s[l];
+            let dynm = self.dynamic_pa(vn[l]) * g_d[l];
+            w[l] = g[l] * (stat + dynm) * k.area;
+        }
+        let mut ex = [0.0; LANES];
+        let mut ey = [0.0; LANES];
+        for l in 0..LANES {
+            ex[l] = -w[l] * nx[l];
+            ey[l] = -w[l] * ny[l];
+        }
+        if self.mu > 0.0 {
+            for l in 0..LANES {
+                let tx = vix[l] - vn[l] * nx[l];
+                let ty = viy[l] - vn[l] * ny[l];
+                let tz = -vn[l] * nz[l];
+                let kf = self.mu * w[l] / (tx * tx + ty * ty + tz * tz + k.veps2).sqrt();
+                ex[l] -= kf * tx;
+                ey[l] -= kf * ty;
+            }
+        }
+        let mut out = [[0.0; LANES]; 3];
+        let mut bears = [false; LANES];
+        for l in 0..LANES {
+            // The element-by-element loop's skips, negated as they are written there, so that a
+            // NaN skips nothing here either.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let bear = l < n
+                && !(yi[l] >= 0.0)
+                && !(-yi[l] >= self.thickness)
+                && !(vn[l] <= 0.0)
+                && !(g[l] <= 0.0);
+            bears[l] = bear;
+            out[0][l] = ex[l];
+            out[1][l] = ey[l];
+            out[2][l] = rx[l] * ey[l] - ry[l] * ex[l];
+        }
+        (out, bears)
+    }
+
+    /// [`ForceLaw::surface_factors`] for the lanes at heights `yi` (depth -yi); without a rear
+    /// face (`SLAB` false) its factor, exactly 1, is left out.
+    #[inline(always)]
+    fn surface_lanes<const SLAB: bool>(
+        &self,
+        yi: &[f64; LANES],
+    ) -> ([f64; LANES], [f64; LANES], [f64; LANES]) {
+        let mut g = [1.0; LANES];
+        let mut g_s = [1.0; LANES];
+        let mut g_d = [1.0; LANES];
+        match self.mode {
+            FreeSurface::None | FreeSurface::Spall => {
+                for l in 0..LANES {
+                    let z = -yi[l];
+                    g[l] = smoothstep(z * self.inv_z_switch);
+                    if SLAB {
+                        g[l] *= smoothstep((self.thickness - z) * self.inv_z_switch);
+                    }
+                }
+                if self.mode == FreeSurface::Spall && self.layer_depth > 0.0 {
+                    for l in 0..LANES {
+                        let q = smoothstep((-yi[l] - self.layer_depth) * self.inv_layer_width);
+                        g_s[l] = self.f_static + (1.0 - self.f_static) * q;
+                        g_d[l] = self.f_dyn + (1.0 - self.f_dyn) * q;
+                    }
+                }
+            }
+            FreeSurface::Ramp => {
+                for l in 0..LANES {
+                    let z = -yi[l];
+                    g[l] = (z * self.inv_ramp_depth).min(1.0);
+                    if SLAB {
+                        g[l] *= ((self.thickness - z) * self.inv_ramp_depth).min(1.0);
+                    }
+                }
+            }
+        }
+        (g, g_s, g_d)
+    }
+
+    /// Dynamic (velocity-dependent) normal stress at normal velocity `vn`, Pa.
+    #[inline(always)]
+    fn dynamic_pa(&self, vn: f64) -> f64 {
+        match self.law {
+            StressLaw::Forrestal => self.b * self.rho * vn * vn,
+            StressLaw::Lambda => {
+                let v = vn.min(self.cp);
+                2.0 * self.rho * self.cp * (1.0 - v / self.cp) * v
+            }
+        }
+    }
+
+    /// One shank ring under tunnel contact, element by element: an element bears by how far it
+    /// lies outside the tunnel, through the segment of the shoulder path nearest to the ring's
+    /// axis point, found on the first element that needs it.
+    fn tunnel_ring(
+        &self,
+        surf: &Surface,
+        ring: &Ring,
+        s: &[f64; 6],
+        t: &Tunnel,
+        h: &Head,
+        mut acc: [f64; 3],
+    ) -> [f64; 3] {
+        let (x, y, vx, vy, phi, om) = (s[0], s[1], s[2], s[3], s[4], s[5]);
+        let (sn, c) = phi.sin_cos();
+        let inv_veps = 1.0 / self.v_eps;
+        let veps2 = self.v_eps * self.v_eps;
+        let mut seg: Option<usize> = None;
+        for i in ring.start..ring.end {
+            let xa = surf.xa[i];
+            let xt = surf.xt[i];
+            let ry = xa * sn + xt * c;
+            let yi = y + ry;
+            if yi >= 0.0 {
+                continue;
+            }
+            let z = -yi;
+            if z >= self.thickness {
+                continue;
+            }
+            let rx = xa * c - xt * sn;
+            let nx = surf.na[i] * c - surf.nt[i] * sn;
+            let ny = surf.na[i] * sn + surf.nt[i] * c;
+            let vix = vx - om * ry;
+            let viy = vy + om * rx;
+            let vn = vix * nx + viy * ny;
+            if vn <= 0.0 {
+                continue;
+            }
+            let (mut g, g_s, g_d) = self.surface_factors(z);
+            if g <= 0.0 {
+                continue;
+            }
+            let k = *seg.get_or_insert_with(|| {
+                let behind = t.shoulder_xa_m() - ring.xa;
+                t.nearest_segment(h, h.arc_m - behind, x + ring.xa * c, y + ring.xa * sn)
+            });
+            let zo = surf.xz[i];
+            g *= t.contact_factor(t.outside_m(h, k, x + rx, yi, zo));
+            if g <= 0.0 {
+                continue;
+            }
+            let stat = self.sfc * surf.static_factor[i] * smoothstep(vn * inv_veps) * g_s;
+            let dynm = match self.law {
+                StressLaw::Forrestal => self.b * self.rho * vn * vn,
+                StressLaw::Lambda => {
+                    let v = vn.min(self.cp);
+                    2.0 * self.rho * self.cp * (1.0 - v / self.cp) * v
+                }
+            } * g_d;
+            let w = g * (stat + dynm) * surf.area[i];
+            let mut ex = -w * nx;
+            let mut ey = -w * ny;
+            if self.mu > 0.0 {
+                let tx = vix - vn * nx;
+                let ty = viy - vn * ny;
+                let tz = -vn * surf.nz[i];
+                let k = self.mu * w / (tx * tx + ty * ty + tz * tz + veps2).sqrt();
+                ex -= k * tx;
+                ey -= k * ty;
+            }
+            acc[0] += ex;
+            acc[1] += ey;
+            acc[2] += rx * ey - ry * ex;
+        }
+        acc
+    }
+}
+
+#[cfg(test)]
+impl ForceLaw {
+    /// The force law element by element, as first written: the reference that
+    /// [`ForceLaw::eval`] must match to the last bit.
+    fn eval_reference(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
         let (x, y, vx, vy, phi, om) = (s[0], s[1], s[2], s[3], s[4], s[5]);
         let head = tunnel.map(|t| t.head(s));
         let (sn, c) = phi.sin_cos();
@@ -316,5 +641,83 @@ mod tests {
         let s = [0.1 - xs * e.cos(), -1.0 - xs * e.sin(), 800.0, 0.0, e, 0.0];
         assert_eq!(law.eval(&shank, &s, Some(&tunnel)), [0.0, 0.0, 0.0]);
         assert!(law.eval(&shank, &s, None)[1] > 100.0);
+    }
+
+    #[test]
+    fn eval_matches_the_element_loop_bit_for_bit() {
+        // Every free-surface mode, both stress laws, friction on and off, a half-space and a
+        // slab, surface contact and tunnel contact, at the states of real trajectories with
+        // pitch rates added: the lane-wise evaluation gives the same bits as the plain loop.
+        let mut cases = 0;
+        for nose in ["flat", "ogive", "hemispherical"] {
+            let p =
+                Projectile::new(&ProjectileSpec::paper(Nose::from_name(nose).unwrap())).unwrap();
+            for (free_surface, law, contact) in [
+                (
+                    FreeSurface::Spall,
+                    StressLaw::Forrestal,
+                    ShankContact::Surface,
+                ),
+                (
+                    FreeSurface::Spall,
+                    StressLaw::Forrestal,
+                    ShankContact::Tunnel,
+                ),
+                (FreeSurface::Ramp, StressLaw::Lambda, ShankContact::Surface),
+                (
+                    FreeSurface::None,
+                    StressLaw::Forrestal,
+                    ShankContact::Surface,
+                ),
+            ] {
+                let prm = ModelParams {
+                    free_surface,
+                    stress_law: law,
+                    shank_contact: contact,
+                    ..ModelParams::default_calibrated()
+                };
+                for (thickness_m, friction) in [(None, 0.1), (Some(0.12), 0.0)] {
+                    let target = Target {
+                        thickness_m,
+                        friction,
+                        ..Target::c40()
+                    };
+                    let prep = Prepared::new(&p, &target, &prm).unwrap();
+                    let mut rec = Vec::new();
+                    prep.shot(900.0, 60.0, crate::model::Mode::Full, Some(&mut rec))
+                        .unwrap();
+                    let law = ForceLaw::new(&p, &prep.target, &prm, 60.0, 900.0);
+                    let mut tunnel = prep.tunnel();
+                    for (k, pt) in rec.iter().enumerate() {
+                        let om = [0.0, 300.0, -2000.0][k % 3];
+                        let s = [
+                            pt.cg_x_m,
+                            pt.cg_y_m,
+                            pt.vx_m_s,
+                            pt.vy_m_s,
+                            pt.pitch_deg.to_radians(),
+                            om,
+                        ];
+                        let t = if contact == ShankContact::Tunnel {
+                            if k == 0 {
+                                tunnel.start(&s, 2.0 * p.length_m);
+                            } else {
+                                tunnel.push(&s);
+                            }
+                            Some(&tunnel)
+                        } else {
+                            None
+                        };
+                        let fast = law.eval(&prep.surface, &s, t);
+                        let slow = law.eval_reference(&prep.surface, &s, t);
+                        let bits = |f: [f64; 3]| f.map(f64::to_bits);
+                        assert_eq!(bits(fast), bits(slow), "{nose} {free_surface:?} {s:?}");
+                        assert_eq!(bits(law.eval_generic(&prep.surface, &s, t)), bits(slow));
+                        cases += 1;
+                    }
+                }
+            }
+        }
+        assert!(cases > 500, "{cases}");
     }
 }

@@ -1,6 +1,7 @@
 //! Surface element tables of a projectile, built once: area, outward normal and position of each
 //! element in the body frame, grouped in rings (one meridian segment, all azimuths) so the force
-//! loop can skip a whole ring that is out of the target. Only the half surface on one side of the
+//! loop can skip a whole ring that is out of the target; a ring also carries what all its elements
+//! share (axial normal, area, static factor). Only the half surface on one side of the
 //! plane of fire is stored; areas are doubled (the plane of fire is a plane of symmetry).
 
 use super::geometry::Projectile;
@@ -19,6 +20,12 @@ pub struct Ring {
     pub end: usize,
     /// True for nose rings.
     pub nose: bool,
+    /// Axial component of the outward normal, the same on every element of the ring.
+    pub na: f64,
+    /// Area of each element of the ring (doubled for the mirror half), m^2.
+    pub area: f64,
+    /// Factor on the static strength of every element of the ring.
+    pub static_factor: f64,
 }
 
 /// Structure-of-arrays element table in the body frame (axial a, in-plane transverse t,
@@ -90,6 +97,10 @@ impl Surface {
                 ds == 0.0
             };
             let start = out.xa.len();
+            // Area of the segment's full-circle band is 2 pi rm dl; each of the 2 nt_half
+            // azimuthal cells gets dth rm dl, doubled for the mirror half.
+            let area = 2.0 * dth * rm * dl;
+            let static_factor = if is_nose { 1.0 } else { shank_static_factor };
             for j in 0..nt_half {
                 let th = (j as f64 + 0.5) * dth;
                 let (st, ct) = th.sin_cos();
@@ -99,11 +110,8 @@ impl Surface {
                 out.na.push(n_ax);
                 out.nt.push(n_rad * ct);
                 out.nz.push(n_rad * st);
-                // Area of the segment's full-circle band is 2 pi rm dl; each of the 2 nt_half
-                // azimuthal cells gets dth rm dl, doubled for the mirror half.
-                out.area.push(2.0 * dth * rm * dl);
-                out.static_factor
-                    .push(if is_nose { 1.0 } else { shank_static_factor });
+                out.area.push(area);
+                out.static_factor.push(static_factor);
             }
             out.rings.push(Ring {
                 xa: p.cg_from_tip_m - sm,
@@ -111,6 +119,9 @@ impl Surface {
                 start,
                 end: out.xa.len(),
                 nose: is_nose,
+                na: n_ax,
+                area,
+                static_factor,
             });
         }
         out
