@@ -41,6 +41,43 @@ pub struct ForceLaw {
     f_dyn: f64,
     v_eps: f64,
     thickness: f64,
+    inv_half_pulse: f64,
+    poisson: f64,
+}
+
+/// Half the pulse length of `free_surface = "reflection"` at an impact velocity, m: the depth
+/// beyond which the wave reflected at the free surface no longer overlaps the incident pulse.
+pub fn reflection_relief_depth_m(
+    p: &Projectile,
+    t: &Target,
+    params: &ModelParams,
+    velocity_m_s: f64,
+) -> f64 {
+    0.5 * params.pulse_length_factor * p.diameter_m * t.p_wave_speed_m_s() / velocity_m_s.max(1.0)
+}
+
+/// Reflection coefficient of a plane P wave at a free surface for incidence `cos_a` = cos(alpha)
+/// from the surface normal, Poisson's ratio `nu` (Achenbach, Wave propagation in elastic solids,
+/// 5.7; the paper's eq. 1): R = (4 s^2 c sqrt(k^2 - s^2) - (k^2 - 2 s^2)^2) / (same, +), with
+/// s = sin(alpha), c = cos(alpha), k^2 = 2 (1 - nu) / (1 - 2 nu). R = -1 at 0 and 90 deg.
+pub fn p_wave_reflection(cos_a: f64, nu: f64) -> f64 {
+    let c = cos_a.clamp(0.0, 1.0);
+    let s2 = 1.0 - c * c;
+    let k2 = 2.0 * (1.0 - nu) / (1.0 - 2.0 * nu);
+    let a = 4.0 * s2 * c * (k2 - s2).sqrt();
+    let b = (k2 - 2.0 * s2) * (k2 - 2.0 * s2);
+    (a - b) / (a + b)
+}
+
+/// The paper's eq. (2): the largest principal stress of an incident plane wave of unit amplitude
+/// superposed on a reflected one of amplitude `r`, the two `2 alpha` apart, as a fraction of the
+/// incident stress: (1 + r + (1 - 2 nu) sqrt(1 + r^2 + 2 r cos 4 alpha)) / (2 (1 - nu)),
+/// clamped to [0, 1].
+pub fn superposed_stress_fraction(cos_a: f64, r: f64, nu: f64) -> f64 {
+    let c2 = cos_a * cos_a;
+    let cos4a = 8.0 * c2 * c2 - 8.0 * c2 + 1.0;
+    let root = (1.0 + r * r + 2.0 * r * cos4a).max(0.0).sqrt();
+    ((1.0 + r + (1.0 - 2.0 * nu) * root) / (2.0 * (1.0 - nu))).clamp(0.0, 1.0)
 }
 
 /// Depth of Li & Chen's crater, k = 0.707 + H/d, in calibres.
@@ -97,7 +134,25 @@ impl ForceLaw {
             f_dyn: params.spall_dynamic_factor,
             v_eps: params.v_eps_m_s,
             thickness: t.thickness_m.unwrap_or(f64::INFINITY),
+            inv_half_pulse: 1.0 / reflection_relief_depth_m(p, t, params, velocity_m_s).max(1e-12),
+            poisson: t.poisson,
         }
+    }
+
+    /// Factor of the paper's reflection form on an element at depth `z` whose outward normal has
+    /// vertical component `ny` (toward the free surface when positive): the reflected amplitude R(alpha) (1 - 2 z / lambda) superposed on the
+    /// incident pulse (see [`superposed_stress_fraction`]).
+    #[inline]
+    fn reflection_factor(&self, z: f64, ny: f64) -> f64 {
+        let overlap = 1.0 - z * self.inv_half_pulse;
+        // A pulse sent downward (ny <= 0: the normal, along which the element pushes the target,
+        // points away from the free surface) is not reflected back to it.
+        if overlap <= 0.0 || ny <= 0.0 {
+            return 1.0;
+        }
+        let cos_a = ny;
+        let r = p_wave_reflection(cos_a, self.poisson) * overlap;
+        superposed_stress_fraction(cos_a, r, self.poisson)
     }
 
     /// Factor of the free surface (and of the rear face of a slab) at depth `z` below the front
@@ -106,7 +161,7 @@ impl ForceLaw {
     fn surface_factors(&self, z: f64) -> (f64, f64, f64) {
         let zb = self.thickness - z;
         match self.mode {
-            FreeSurface::None => (
+            FreeSurface::None | FreeSurface::Reflection => (
                 smoothstep(z * self.inv_z_switch) * smoothstep(zb * self.inv_z_switch),
                 1.0,
                 1.0,
@@ -176,6 +231,9 @@ impl ForceLaw {
                     continue;
                 }
                 let (mut g, g_s, g_d) = self.surface_factors(z);
+                if self.mode == FreeSurface::Reflection {
+                    g *= self.reflection_factor(z, ny);
+                }
                 if g <= 0.0 {
                     continue;
                 }
@@ -316,5 +374,53 @@ mod tests {
         let s = [0.1 - xs * e.cos(), -1.0 - xs * e.sin(), 800.0, 0.0, e, 0.0];
         assert_eq!(law.eval(&shank, &s, Some(&tunnel)), [0.0, 0.0, 0.0]);
         assert!(law.eval(&shank, &s, None)[1] > 100.0);
+    }
+
+    /// R = -1 at normal and grazing incidence, |R| <= 1 between. Hand check at nu = 0.25,
+    /// alpha = 45 deg: k^2 = 3, s^2 = 1/2, c = 0.70711; 4 s^2 c sqrt(k^2 - s^2) = 1.41421 x 1.58114
+    /// = 2.23607; (k^2 - 2 s^2)^2 = 4; R = (2.23607 - 4) / (2.23607 + 4) = -0.28286.
+    #[test]
+    fn p_wave_reflection_limits_and_a_hand_value() {
+        assert!((p_wave_reflection(1.0, 0.2) + 1.0).abs() < 1e-12);
+        assert!((p_wave_reflection(0.0, 0.2) + 1.0).abs() < 1e-12);
+        for i in 0..=90 {
+            let r = p_wave_reflection((i as f64).to_radians().cos(), 0.2);
+            assert!(r.abs() <= 1.0 + 1e-12, "{i} deg: {r}");
+        }
+        let r = p_wave_reflection(45f64.to_radians().cos(), 0.25);
+        assert!((r + 0.28286).abs() < 1e-4, "{r}");
+    }
+
+    /// Eq. (2): no reflected wave leaves the incident stress; a full reflection with R = -1 at
+    /// normal incidence cancels it (the free surface carries no normal stress).
+    #[test]
+    fn superposed_stress_of_no_and_of_full_reflection() {
+        for c in [1.0, 0.8, 0.5, 0.1] {
+            assert!((superposed_stress_fraction(c, 0.0, 0.2) - 1.0).abs() < 1e-12);
+        }
+        assert!(superposed_stress_fraction(1.0, -1.0, 0.2).abs() < 1e-12);
+        // Half the reflected amplitude at normal incidence leaves half the stress: (1 - 1/2).
+        assert!((superposed_stress_fraction(1.0, -0.5, 0.2) - 0.5).abs() < 1e-12);
+    }
+
+    /// The reflection form relieves an element facing the free surface at the surface, not one
+    /// facing away from it, and nothing below half the pulse length.
+    #[test]
+    fn reflection_factor_by_depth_and_facing() {
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::Ogive { crh: 3.0 })).unwrap();
+        let prm = ModelParams {
+            free_surface: FreeSurface::Reflection,
+            pulse_length_factor: 4.0,
+            ..ModelParams::uncalibrated()
+        };
+        let t = Target::c40();
+        let law = ForceLaw::new(&p, &t, &prm, 60.0, 900.0);
+        let half = reflection_relief_depth_m(&p, &t, &prm, 900.0);
+        // 0.5 x 4 x 0.01 m x c_p / 900 m/s.
+        assert!((half - 0.02 * t.p_wave_speed_m_s() / 900.0).abs() < 1e-15);
+        assert!(law.reflection_factor(0.0, 1.0).abs() < 1e-12);
+        assert!((law.reflection_factor(0.5 * half, 1.0) - 0.5).abs() < 1e-12);
+        assert_eq!(law.reflection_factor(half, 1.0), 1.0);
+        assert_eq!(law.reflection_factor(0.0, -0.3), 1.0);
     }
 }

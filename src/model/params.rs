@@ -31,6 +31,11 @@ pub enum FreeSurface {
     /// `spall_factor` and the inertial term by `spall_dynamic_factor`.
     #[default]
     Spall,
+    /// The paper's reflection form (section 2.1, eqs. 1-2): the stress on an element is the
+    /// principal stress of its incident wave superposed on the wave reflected at the free surface,
+    /// R(alpha) from the element's normal, the reflected amplitude falling off over half the pulse
+    /// length lambda = `pulse_length_factor` d c_p / v_impact.
+    Reflection,
 }
 
 impl FreeSurface {
@@ -40,8 +45,9 @@ impl FreeSurface {
             "none" => Ok(FreeSurface::None),
             "ramp" => Ok(FreeSurface::Ramp),
             "spall" => Ok(FreeSurface::Spall),
+            "reflection" => Ok(FreeSurface::Reflection),
             _ => Err(ModelError::Domain(format!(
-                "free-surface treatment '{name}': expected none, ramp or spall"
+                "free-surface treatment '{name}': expected none, ramp, spall or reflection"
             ))),
         }
     }
@@ -136,6 +142,9 @@ pub struct ModelParams {
     pub spall_dynamic_factor: f64,
     /// Width of the smooth transition at the bottom of the layer, calibres.
     pub spall_smoothing_calibres: f64,
+    /// Pulse-length factor k of `free_surface = "reflection"`: the stress pulse an element sends
+    /// into the target is lambda = k d c_p / v_impact long (k = 1: the time to travel a calibre).
+    pub pulse_length_factor: f64,
     /// Factor on S fc for shank elements (1: shank loaded like the nose).
     pub shank_static_factor: f64,
     /// Which shank elements bear on the target (surface: all wetted ones; tunnel: only outside
@@ -198,6 +207,7 @@ pub const FITTABLE: &[(&str, f64, f64)] = &[
     ("spall_dynamic_factor", 0.0, 1.0),
     ("spall_velocity_exponent", 0.0, 12.0),
     ("ramp_depth", 0.05, 40.0),
+    ("pulse_length", 0.05, 60.0),
     ("shank_static_factor", 0.0, 1.0),
     ("inertial_coefficient", 0.2, 3.0),
     ("yaw_deg", -10.0, 10.0),
@@ -223,6 +233,7 @@ impl ModelParams {
             spall_factor: 1.0,
             spall_dynamic_factor: 1.0,
             spall_smoothing_calibres: 0.1,
+            pulse_length_factor: 1.0,
             shank_static_factor: 1.0,
             shank_contact: ShankContact::Surface,
             tunnel_ramp_calibres: 0.02,
@@ -299,6 +310,7 @@ impl ModelParams {
         }
         let pos = [
             ("spall_smoothing_calibres", self.spall_smoothing_calibres),
+            ("pulse_length_factor", self.pulse_length_factor),
             ("tunnel_ramp_calibres", self.tunnel_ramp_calibres),
             ("spall_depth_max_calibres", self.spall_depth_max_calibres),
             (
@@ -360,6 +372,7 @@ impl ModelParams {
             "spall_dynamic_factor" => self.spall_dynamic_factor,
             "spall_velocity_exponent" => self.spall_velocity_exponent,
             "ramp_depth" => self.ramp_depth_calibres.unwrap_or(1.0),
+            "pulse_length" => self.pulse_length_factor,
             "shank_static_factor" => self.shank_static_factor,
             "inertial_coefficient" => self.inertial_coefficient,
             "yaw_deg" => self.yaw_deg,
@@ -375,6 +388,7 @@ impl ModelParams {
             "spall_dynamic_factor" => self.spall_dynamic_factor = value,
             "spall_velocity_exponent" => self.spall_velocity_exponent = value,
             "ramp_depth" => self.ramp_depth_calibres = Some(value),
+            "pulse_length" => self.pulse_length_factor = value,
             "shank_static_factor" => self.shank_static_factor = value,
             "inertial_coefficient" => self.inertial_coefficient = value,
             "yaw_deg" => self.yaw_deg = value,
