@@ -362,17 +362,19 @@ fn compare_with_tables(prm: &ModelParams) -> Comparison {
 
 #[test]
 fn table_comparison_after_calibration() {
-    // The shipped default (spalled layer + yaw fitted to Table 1). What it achieves is asserted
-    // as a regression guard; the criteria it does NOT meet are printed and reported:
-    // RMS 4.6 > 3 deg, a rise with velocity of under 1 deg per 100 m/s against ~5-6 measured,
-    // and Table 4 hold-out gaps far above 2 deg.
+    // The shipped default (spalled layer with depth ~ 1/v, the crack-speed argument, + yaw, fitted
+    // to Table 1). What it achieves is asserted as a regression guard; the criteria it
+    // does NOT meet are printed and reported: RMS 3.6 > 3 deg, a rise with velocity of 1.3-1.8 deg
+    // per 100 m/s against 5-6 measured, and a Table 4 hold-out gap of 6.2 > 2 deg.
     let c = compare_with_tables(&ModelParams::default_calibrated());
-    assert!(c.rms_deg < 5.0, "Table 1 RMS {}", c.rms_deg);
+    assert!(c.rms_deg < 3.8, "Table 1 RMS {}", c.rms_deg);
     assert!(
-        c.rise_flat > 0.0 && c.rise_ogive > 0.0,
-        "angle must rise with velocity on Table 1"
+        c.rise_flat > 1.0 && c.rise_ogive > 1.0,
+        "angle must rise with velocity on Table 1: flat {} ogive {}",
+        c.rise_flat,
+        c.rise_ogive
     );
-    assert!(c.worst_table4_gap_deg < 25.0);
+    assert!(c.worst_table4_gap_deg < 7.0, "{}", c.worst_table4_gap_deg);
     // The alternative set with an empirical layer depth ~ v^-6.8 (params/table1-velocity-fit.toml)
     // reaches Table 1 and its velocity rise, but the exponent has no physical basis and the set
     // behaves erratically away from the fitted points (non-monotone bands, see the report).

@@ -128,9 +128,9 @@ pub struct ModelParams {
     pub spall_depth_calibres: f64,
     /// Scale the layer depth by 1 / cos(obliquity), the paper's h = xi / (2 cos alpha), eq. (5).
     pub spall_scale_with_obliquity: bool,
-    /// Exponent n of an empirical velocity dependence of the layer depth, h ~ (v / v_ref)^-n
-    /// (0: none). Not from the paper: a fitted stand-in for damage that has less time to form
-    /// ahead of a faster projectile.
+    /// Exponent n of a velocity dependence of the layer depth, h ~ (v / v_ref)^-n (0: none).
+    /// Not from the paper: n = 1 stands for cracks that run at a finite speed for the time the
+    /// projectile takes to arrive (~ 1 / v); other values are empirical.
     pub spall_velocity_exponent: f64,
     /// Reference velocity v_ref of that dependence, m/s.
     pub spall_reference_velocity_m_s: f64,

@@ -383,12 +383,9 @@ impl Prepared {
                     .unwrap_or_else(|| li_chen_k(p))
                     * p.diameter_m
             }
-            FreeSurface::Reflection => super::force::reflection_relief_depth_m(
-                p,
-                &self.target,
-                &self.params,
-                velocity_m_s,
-            ),
+            FreeSurface::Reflection => {
+                super::force::reflection_relief_depth_m(p, &self.target, &self.params, velocity_m_s)
+            }
             FreeSurface::None => 0.0,
         };
         p.length_m + layer
