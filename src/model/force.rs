@@ -252,7 +252,7 @@ impl ForceLaw {
             }
             if let (Some(t), Some(h)) = (tunnel, head) {
                 if !ring.nose {
-                    [fx, fy, mz] = self.tunnel_ring(surf, ring, s, t, &h, [fx, fy, mz]);
+                    [fx, fy, mz] = self.element_ring(surf, ring, s, Some((t, &h)), [fx, fy, mz]);
                     continue;
                 }
             }
@@ -437,16 +437,16 @@ impl ForceLaw {
         }
     }
 
-    /// One shank ring under tunnel contact, element by element: an element bears by how far it
-    /// lies outside the tunnel, through the segment of the shoulder path nearest to the ring's
-    /// axis point, found on the first element that needs it.
-    fn tunnel_ring(
+    /// One ring element by element; with a tube (a shank ring under tunnel contact) an element
+    /// bears by how far it lies outside the tunnel, through the segment of the shoulder path
+    /// nearest to the ring's axis point, found on the first element that needs it. Adds the
+    /// contributions to `acc` in element order.
+    fn element_ring(
         &self,
         surf: &Surface,
         ring: &Ring,
         s: &[f64; 6],
-        t: &Tunnel,
-        h: &Head,
+        tube: Option<(&Tunnel, &Head)>,
         mut acc: [f64; 3],
     ) -> [f64; 3] {
         let (x, y, vx, vy, phi, om) = (s[0], s[1], s[2], s[3], s[4], s[5]);
@@ -482,23 +482,19 @@ impl ForceLaw {
             if g <= 0.0 {
                 continue;
             }
-            let k = *seg.get_or_insert_with(|| {
-                let behind = t.shoulder_xa_m() - ring.xa;
-                t.nearest_segment(h, h.arc_m - behind, x + ring.xa * c, y + ring.xa * sn)
-            });
-            let zo = surf.xz[i];
-            g *= t.contact_factor(t.outside_m(h, k, x + rx, yi, zo));
-            if g <= 0.0 {
-                continue;
+            if let Some((t, h)) = tube {
+                let k = *seg.get_or_insert_with(|| {
+                    let behind = t.shoulder_xa_m() - ring.xa;
+                    t.nearest_segment(h, h.arc_m - behind, x + ring.xa * c, y + ring.xa * sn)
+                });
+                let zo = surf.xz[i];
+                g *= t.contact_factor(t.outside_m(h, k, x + rx, yi, zo));
+                if g <= 0.0 {
+                    continue;
+                }
             }
             let stat = self.sfc * surf.static_factor[i] * smoothstep(vn * inv_veps) * g_s;
-            let dynm = match self.law {
-                StressLaw::Forrestal => self.b * self.rho * vn * vn,
-                StressLaw::Lambda => {
-                    let v = vn.min(self.cp);
-                    2.0 * self.rho * self.cp * (1.0 - v / self.cp) * v
-                }
-            } * g_d;
+            let dynm = self.dynamic_pa(vn) * g_d;
             let w = g * (stat + dynm) * surf.area[i];
             let mut ex = -w * nx;
             let mut ey = -w * ny;
@@ -523,90 +519,24 @@ impl ForceLaw {
     /// The force law element by element, as first written: the reference that
     /// [`ForceLaw::eval`] must match to the last bit.
     fn eval_reference(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
-        let (x, y, vx, vy, phi, om) = (s[0], s[1], s[2], s[3], s[4], s[5]);
+        let (y, phi) = (s[1], s[4]);
         let head = tunnel.map(|t| t.head(s));
         let (sn, c) = phi.sin_cos();
         let ac = c.abs();
-        let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
-        let inv_veps = 1.0 / self.v_eps;
-        let veps2 = self.v_eps * self.v_eps;
+        let mut acc = [0.0; 3];
         for ring in &surf.rings {
             let yc = y + ring.xa * sn;
             let half = ring.r * ac;
             if yc - half >= 0.0 || yc + half <= -self.thickness {
                 continue;
             }
-            // Tunnel contact: the segment of the shoulder path nearest to this ring's axis point,
-            // found on the first element that needs it.
-            let tube = match (tunnel, head) {
+            let tube = match (tunnel, head.as_ref()) {
                 (Some(t), Some(h)) if !ring.nose => Some((t, h)),
                 _ => None,
             };
-            let mut seg: Option<usize> = None;
-            for i in ring.start..ring.end {
-                let xa = surf.xa[i];
-                let xt = surf.xt[i];
-                let ry = xa * sn + xt * c;
-                let yi = y + ry;
-                if yi >= 0.0 {
-                    continue;
-                }
-                let z = -yi;
-                if z >= self.thickness {
-                    continue;
-                }
-                let rx = xa * c - xt * sn;
-                let nx = surf.na[i] * c - surf.nt[i] * sn;
-                let ny = surf.na[i] * sn + surf.nt[i] * c;
-                let vix = vx - om * ry;
-                let viy = vy + om * rx;
-                let vn = vix * nx + viy * ny;
-                if vn <= 0.0 {
-                    continue;
-                }
-                let (mut g, g_s, g_d) = self.surface_factors(z);
-                if self.mode == FreeSurface::Reflection {
-                    g *= self.reflection_factor(z, ny);
-                }
-                if g <= 0.0 {
-                    continue;
-                }
-                if let Some((t, h)) = tube {
-                    let k = *seg.get_or_insert_with(|| {
-                        let behind = t.shoulder_xa_m() - ring.xa;
-                        t.nearest_segment(&h, h.arc_m - behind, x + ring.xa * c, y + ring.xa * sn)
-                    });
-                    let zo = surf.xz[i];
-                    g *= t.contact_factor(t.outside_m(&h, k, x + rx, yi, zo));
-                    if g <= 0.0 {
-                        continue;
-                    }
-                }
-                let stat = self.sfc * surf.static_factor[i] * smoothstep(vn * inv_veps) * g_s;
-                let dynm = match self.law {
-                    StressLaw::Forrestal => self.b * self.rho * vn * vn,
-                    StressLaw::Lambda => {
-                        let v = vn.min(self.cp);
-                        2.0 * self.rho * self.cp * (1.0 - v / self.cp) * v
-                    }
-                } * g_d;
-                let w = g * (stat + dynm) * surf.area[i];
-                let mut ex = -w * nx;
-                let mut ey = -w * ny;
-                if self.mu > 0.0 {
-                    let tx = vix - vn * nx;
-                    let ty = viy - vn * ny;
-                    let tz = -vn * surf.nz[i];
-                    let k = self.mu * w / (tx * tx + ty * ty + tz * tz + veps2).sqrt();
-                    ex -= k * tx;
-                    ey -= k * ty;
-                }
-                fx += ex;
-                fy += ey;
-                mz += rx * ey - ry * ex;
-            }
+            acc = self.element_ring(surf, ring, s, tube, acc);
         }
-        [fx, fy, mz]
+        acc
     }
 }
 
