@@ -173,6 +173,19 @@ fn out_of_domain_input_exits_2_with_a_message() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.starts_with("error: "), "{extra:?}: {err}");
     }
+    // A negative number after a flag is the flag's value, so the message names the quantity
+    // (not clap's "unexpected argument '-80'").
+    let out = ricochet(&[
+        "simulate",
+        "--velocity-m-s",
+        "900",
+        "--obliquity-deg",
+        "30",
+        "--mass-g",
+        "-80",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("mass -0.08 kg"), "{err}");
 }
 
 #[test]

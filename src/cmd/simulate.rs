@@ -28,37 +28,37 @@ pub struct ModelArgs {
     #[arg(long, default_value = "35CrMnSi")]
     pub material: String,
     /// Shank diameter, mm (default 10, the paper's projectile).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub diameter_mm: Option<f64>,
     /// Mass, g (default: the paper's 80 g steel body's length in this material).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mass_g: Option<f64>,
     /// Total length, mm (default: from the mass and density).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub length_mm: Option<f64>,
     /// Calibre-radius-head of an ogive nose (default 3).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub crh: Option<f64>,
     /// Cone length in calibres (default 1.5).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub cone_length_calibres: Option<f64>,
     /// Cone half-angle, deg (instead of the length).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub cone_half_angle_deg: Option<f64>,
     /// Target unconfined compressive strength, MPa (default 40, C40).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub target_fc_mpa: Option<f64>,
     /// Target density, kg/m^3 (default 2400).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub target_density_kg_m3: Option<f64>,
     /// Strength coefficient S (default Forrestal's 82.6 fc^-0.544).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub target_s: Option<f64>,
     /// Target thickness, mm (default: a half-space).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub target_thickness_mm: Option<f64>,
     /// Coulomb friction coefficient (default 0.1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub friction: Option<f64>,
     /// Free-surface treatment: none, ramp, spall or reflection (overrides the parameter set).
     #[arg(long)]
