@@ -39,7 +39,7 @@ pub enum FreeSurface {
 }
 
 impl FreeSurface {
-    /// Parses none | ramp | spall.
+    /// Parses none | ramp | spall | reflection.
     pub fn from_name(name: &str) -> Result<FreeSurface, ModelError> {
         match name.trim().to_ascii_lowercase().as_str() {
             "none" => Ok(FreeSurface::None),
