@@ -365,7 +365,7 @@ fn table_comparison_after_calibration() {
     // The shipped default (spalled layer with depth ~ 1/v, the crack-speed argument, + yaw, fitted
     // to Table 1). What it achieves is asserted as a regression guard; the criteria it
     // does NOT meet are printed and reported: RMS 3.6 > 3 deg, a rise with velocity of 1.3-1.8 deg
-    // per 100 m/s against 5-6 measured, and a Table 4 hold-out gap of 6.2 > 2 deg.
+    // per 100 m/s against 5-6 measured, and a Table 4 hold-out gap of 6.0 > 2 deg.
     let c = compare_with_tables(&ModelParams::default_calibrated());
     assert!(c.rms_deg < 3.8, "Table 1 RMS {}", c.rms_deg);
     assert!(
