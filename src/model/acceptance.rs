@@ -429,13 +429,13 @@ fn material_and_velocity_trends() {
     let rises = (0..12).filter(|k| got[2 * k + 1] > got[2 * k]).count();
     println!("tungsten > steel for {holds_w_steel}/4 noses, steel > aluminium for {holds_steel_al}/4, rise 800->1000 in {rises}/12 nose-material pairs");
     // The trend criteria hold only in part with the default set (reported): tungsten >
-    // steel for 3 of 4 noses (not the hemisphere at 800 m/s), steel > aluminium for 2 of 4 (the
-    // light aluminium flat and hemispherical bodies ricochet only near grazing), and the angle
-    // rises from 800 to 1000 m/s in 9 of 12 nose-material pairs. Guard what holds.
-    assert!(holds_w_steel >= 3, "tungsten > steel for {holds_w_steel}/4");
+    // steel for all 4 noses, steel > aluminium for 2 of 4 (the light aluminium flat and
+    // hemispherical bodies ricochet only near grazing; the flat one falls with velocity), and the
+    // angle rises from 800 to 1000 m/s in 11 of 12 nose-material pairs. Guard what holds.
+    assert!(holds_w_steel == 4, "tungsten > steel for {holds_w_steel}/4");
     assert!(
         holds_steel_al >= 2,
         "steel > aluminium for {holds_steel_al}/4"
     );
-    assert!(rises >= 9, "rises in {rises}/12");
+    assert!(rises >= 11, "rises in {rises}/12");
 }
