@@ -51,7 +51,7 @@ pub struct CalibrateArgs {
     /// Starting parameter set (default: the uncalibrated set).
     #[arg(long)]
     pub params: Option<PathBuf>,
-    /// Name of the saved set (default: calibrated-<data file stem>).
+    /// Name of the saved set (default: `calibrated-<data file stem>`).
     #[arg(long)]
     pub name: Option<String>,
     /// Cap on objective evaluations.

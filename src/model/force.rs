@@ -209,8 +209,8 @@ impl ForceLaw {
     /// Force (Fx, Fy) and moment Mz on the body for state [x, y, vx, vy, phi, omega]; with a
     /// tunnel, shank elements bear only where they lie outside it.
     ///
-    /// A ring wholly above the surface (or below a slab) is skipped; the others are taken
-    /// [`LANES`] elements at a time, each element's contribution computed without branches (an
+    /// A ring wholly above the surface (or below a slab) is skipped; the others are taken eight
+    /// (`LANES`) elements at a time, each element's contribution computed without branches (an
     /// element out of the target or moving out of it contributes -0, which leaves a sum
     /// unchanged) and added in element order, so the sums are those of the element-by-element
     /// loop to the last bit.

@@ -85,7 +85,7 @@ impl Target {
         Ok(())
     }
 
-    /// Elastic modulus of the concrete, Pa: E = 4.7 sqrt(fc [MPa]) GPa (ACI 318-19, 19.2.2.1).
+    /// Elastic modulus of the concrete, Pa: E = 4.7 sqrt(fc in MPa) GPa (ACI 318-19, 19.2.2.1).
     pub fn youngs_modulus_pa(&self) -> f64 {
         4.7e9 * (self.fc_pa / 1e6).sqrt()
     }
