@@ -127,65 +127,44 @@ fn simulate_flags_override_and_aliases_parse() {
 
 #[test]
 fn out_of_domain_input_exits_2_with_a_message() {
-    let cases: &[&[&str]] = &[
-        &["--velocity-m-s", "900", "--obliquity-deg", "90"],
-        &["--velocity-m-s", "-5", "--obliquity-deg", "30"],
-        &[
-            "--velocity-m-s",
-            "900",
-            "--obliquity-deg",
-            "30",
-            "--mass-g",
-            "-80",
-        ],
-        &[
-            "--velocity-m-s",
-            "900",
-            "--obliquity-deg",
-            "30",
-            "--nose",
-            "cone",
-            "--length-mm",
-            "10",
-        ],
-        &[
-            "--velocity-m-s",
-            "900",
-            "--obliquity-deg",
-            "30",
-            "--material",
-            "brass",
-        ],
-        &[
-            "--velocity-m-s",
-            "900",
-            "--obliquity-deg",
-            "30",
-            "--free-surface",
-            "glue",
-        ],
+    // Each case with what its message must name. A negative number after a flag is the flag's
+    // value, so `--mass-g -80` is a domain error naming the mass, not clap's "unexpected
+    // argument '-80'".
+    let base = ["--velocity-m-s", "900", "--obliquity-deg", "30"];
+    let cases: &[(&[&str], &[&str], &str)] = &[
+        (
+            &[],
+            &["--velocity-m-s", "900", "--obliquity-deg", "90"],
+            "obliquity 90 deg",
+        ),
+        (
+            &[],
+            &["--velocity-m-s", "-5", "--obliquity-deg", "30"],
+            "velocity -5 m/s",
+        ),
+        (&base, &["--mass-g", "-80"], "mass -0.08 kg"),
+        (
+            &base,
+            &["--nose", "cone", "--length-mm", "10"],
+            "not shorter than the projectile length",
+        ),
+        (&base, &["--material", "brass"], "unknown material 'brass'"),
+        (
+            &base,
+            &["--free-surface", "glue"],
+            "free-surface treatment 'glue'",
+        ),
     ];
-    for extra in cases {
+    for (head, extra, needle) in cases {
         let mut args = vec!["simulate"];
+        args.extend_from_slice(head);
         args.extend_from_slice(extra);
         let out = ricochet(&args);
         assert_eq!(out.status.code(), Some(2), "{extra:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.starts_with("error: "), "{extra:?}: {err}");
+        assert!(err.contains(needle), "{extra:?}: {err}");
     }
-    // A negative number after a flag is the flag's value, so the message names the quantity
-    // (not clap's "unexpected argument '-80'").
-    let out = ricochet(&[
-        "simulate",
-        "--velocity-m-s",
-        "900",
-        "--obliquity-deg",
-        "30",
-        "--mass-g",
-        "-80",
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("mass -0.08 kg"), "{err}");
 }
 
 #[test]
