@@ -243,6 +243,60 @@ fn critical_angle_prints_angle_and_bracket() {
     assert_ne!(shot(lo - 0.5), "ricochet");
 }
 
+/// Without --params the fit starts from the shipped default set and improves on it; from a set
+/// where the fitted parameters do nothing (no layer, so its strength factor is inert) it says so.
+#[test]
+fn calibrate_starts_from_the_default_and_warns_on_an_inert_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("two.csv");
+    std::fs::write(
+        &data,
+        "nose,velocity_m_s,measured\nogive,800,56\nogive,1000,68\n",
+    )
+    .unwrap();
+    let inert = dir.path().join("inert.toml");
+    std::fs::write(&inert, "name = \"inert\"\nspall_depth_calibres = 0.0\n").unwrap();
+    let fit = |start: Option<&std::path::Path>, out: &str| {
+        let out_p = dir.path().join(out);
+        let mut args = vec![
+            "model".to_string(),
+            "calibrate".into(),
+            "--data".into(),
+            data.to_str().unwrap().into(),
+            "--fit".into(),
+            "spall_depth,spall_factor".into(),
+            "--out".into(),
+            out_p.to_str().unwrap().into(),
+            "--max-evaluations".into(),
+            "12".into(),
+            "--format".into(),
+            "json".into(),
+        ];
+        if let Some(p) = start {
+            args.push("--params".into());
+            args.push(p.to_str().unwrap().into());
+        }
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        ricochet(&refs)
+    };
+    let from_default = fit(None, "a.toml");
+    let err = String::from_utf8_lossy(&from_default.stderr).to_string();
+    assert!(
+        !err.contains("warning: the fit found nothing better"),
+        "{err}"
+    );
+    let from_inert = fit(Some(&inert), "b.toml");
+    let err = String::from_utf8_lossy(&from_inert.stderr).to_string();
+    assert!(
+        err.contains("warning: the fit found nothing better"),
+        "{err}"
+    );
+    assert!(
+        json_of(&from_default)["rms_deg"].as_f64().unwrap()
+            < json_of(&from_inert)["rms_deg"].as_f64().unwrap()
+    );
+}
+
 #[test]
 fn calibrate_writes_a_loadable_named_set() {
     let dir = tempfile::tempdir().unwrap();

@@ -48,7 +48,7 @@ pub struct CalibrateArgs {
     /// Output parameter set (TOML).
     #[arg(long)]
     pub out: PathBuf,
-    /// Starting parameter set (default: the uncalibrated set).
+    /// Starting parameter set (default: the shipped default set, params/default.toml).
     #[arg(long)]
     pub params: Option<PathBuf>,
     /// Name of the saved set (default: `calibrated-<data file stem>`).
@@ -94,7 +94,7 @@ fn run_calibrate(a: CalibrateArgs) -> CmdResult {
     let data = calibrate::load_measurements(&a.data).map_err(model_err)?;
     let start = match &a.params {
         Some(p) => ModelParams::load(p).map_err(model_err)?,
-        None => ModelParams::uncalibrated(),
+        None => ModelParams::default_calibrated(),
     };
     let mut inputs = vec![a.data.as_path()];
     if let Some(p) = &a.params {
@@ -108,6 +108,14 @@ fn run_calibrate(a: CalibrateArgs) -> CmdResult {
     let t0 = Instant::now();
     let cal = calibrate::calibrate(&data, &start, &a.fit, a.max_evaluations, &command)
         .map_err(model_err)?;
+    if cal.rms_deg >= cal.start_rms_deg - 1e-9 {
+        eprintln!(
+            "warning: the fit found nothing better than its start (RMS {:.2} deg): the fitted \
+             parameters may do nothing there (e.g. spall_factor with spall_depth 0); start from \
+             another set with --params",
+            cal.start_rms_deg
+        );
+    }
     let mut params = cal.params;
     params.name = a.name.clone().unwrap_or_else(|| {
         format!(

@@ -214,6 +214,9 @@ pub struct Calibration {
     pub rms_deg: f64,
     /// Objective evaluations.
     pub evaluations: usize,
+    /// RMS residual at the starting point, deg (equal to `rms_deg` when the fit found nothing
+    /// better: the fitted parameters may do nothing there).
+    pub start_rms_deg: f64,
 }
 
 /// Fits `names` (from [`FITTABLE`]) to the data by Nelder-Mead, starting from `start`.
@@ -291,6 +294,7 @@ pub fn calibrate(
     for x in &simplex {
         fvals.push(objective(x)?);
     }
+    let start_rms_deg = (fvals[0] / data.len().max(1) as f64).sqrt();
     let clamp = |x: Vec<f64>| -> Vec<f64> { x.into_iter().map(|v| v.clamp(0.0, 1.0)).collect() };
     while evals.get() < max_evaluations {
         let mut order: Vec<usize> = (0..=k).collect();
@@ -302,7 +306,10 @@ pub fn calibrate(
             .skip(1)
             .flat_map(|x| x.iter().zip(&simplex[0]).map(|(a, b)| (a - b).abs()))
             .fold(0.0, f64::max);
-        if spread < 1e-3 || (fvals[k] - fvals[0]).abs() < 1e-3 {
+        // Converged when the simplex is small, or flat once it is fairly small: a flat simplex
+        // that is still wide sits on a plateau (e.g. a layer of zero depth, where its strength
+        // factor does nothing), and must move on rather than stop.
+        if spread < 1e-3 || ((fvals[k] - fvals[0]).abs() < 1e-3 && spread < 0.02) {
             break;
         }
         let centroid: Vec<f64> = (0..k)
@@ -393,6 +400,7 @@ pub fn calibrate(
         friction,
         rms_deg: rms,
         evaluations: evals,
+        start_rms_deg,
     })
 }
 
