@@ -66,6 +66,7 @@ pub fn warnings(
             "yaw at impact {yaw:.1} deg exceeds {YAW_WARN_DEG} deg: no measurement checks the model there"
         ));
     }
+    w.extend(calibration_range_warnings(prep, velocity_m_s));
     if prep.params.free_surface == FreeSurface::Spall && prep.params.spall_depth_calibres > 0.0 {
         let h = prep.spall_depth_m(obliquity_deg, velocity_m_s);
         if shot.depth_m <= h {
@@ -84,4 +85,79 @@ pub fn warnings(
         }
     }
     w
+}
+
+/// Warnings for a shot outside what the parameter set was calibrated on (its provenance's
+/// residuals): a velocity more than 5 % outside their range, or a nose none of them had. Empty for
+/// a hand-written set.
+pub fn calibration_range_warnings(prep: &Prepared, velocity_m_s: f64) -> Vec<String> {
+    let cal = &prep.params.provenance.residuals;
+    let mut w = Vec::new();
+    if cal.is_empty() {
+        return w;
+    }
+    let lo = cal
+        .iter()
+        .map(|r| r.velocity_m_s)
+        .fold(f64::INFINITY, f64::min);
+    let hi = cal
+        .iter()
+        .map(|r| r.velocity_m_s)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if velocity_m_s < 0.95 * lo || velocity_m_s > 1.05 * hi {
+        w.push(format!(
+            "velocity {velocity_m_s:.0} m/s is outside the {lo:.0}-{hi:.0} m/s of the data the \
+             parameter set '{}' was calibrated on: its fitted values are extrapolated",
+            prep.params.name
+        ));
+    }
+    let nose = prep.projectile.nose.name();
+    if !cal.iter().any(|r| r.nose == nose) {
+        let mut noses: Vec<&str> = cal.iter().map(|r| r.nose.as_str()).collect();
+        noses.sort_unstable();
+        noses.dedup();
+        w.push(format!(
+            "the {nose} nose is not among those the parameter set '{}' was calibrated on ({}): \
+             a hold-out prediction",
+            prep.params.name,
+            noses.join(", ")
+        ));
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::geometry::{Nose, ProjectileSpec};
+    use crate::model::params::ModelParams;
+    use crate::model::target::Target;
+    use crate::model::Projectile;
+
+    fn prepared(nose: Nose, params: ModelParams) -> Prepared {
+        let p = Projectile::new(&ProjectileSpec::paper(nose)).unwrap();
+        Prepared::new(&p, &Target::c40(), &params).unwrap()
+    }
+
+    /// The default set was fitted to flat and ogive noses at 805-1020 m/s (Table 1).
+    #[test]
+    fn outside_the_calibration_data_is_flagged() {
+        let ogive = prepared(Nose::Ogive { crh: 3.0 }, ModelParams::default_calibrated());
+        assert!(calibration_range_warnings(&ogive, 900.0).is_empty());
+        assert!(
+            calibration_range_warnings(&ogive, 780.0).is_empty(),
+            "within 5 %"
+        );
+        let low = calibration_range_warnings(&ogive, 600.0);
+        assert!(low.len() == 1 && low[0].contains("805-1020 m/s"), "{low:?}");
+        let cone = prepared(
+            Nose::from_name("conical").unwrap(),
+            ModelParams::default_calibrated(),
+        );
+        let w = calibration_range_warnings(&cone, 900.0);
+        assert!(w.len() == 1 && w[0].contains("(flat, ogive)"), "{w:?}");
+        // A hand-written set claims no calibration range.
+        let hand = prepared(Nose::Ogive { crh: 3.0 }, ModelParams::uncalibrated());
+        assert!(calibration_range_warnings(&hand, 600.0).is_empty());
+    }
 }

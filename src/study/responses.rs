@@ -144,6 +144,7 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
                     if pn > prep.projectile.material.yield_strength_pa {
                         notes.push(format!("nose pressure {:.0} MPa exceeds the {} yield strength {:.0} MPa: outside the rigid-body model's domain", pn / 1e6, prep.projectile.material.name, prep.projectile.material.yield_strength_pa / 1e6));
                     }
+                    notes.extend(model::validity::calibration_range_warnings(prep, x.velocity_m_s));
                     match c.critical_obliquity_deg {
                         Some(a) => Ok((a, notes)),
                         None => Err(StudyError::Model(format!(
@@ -163,7 +164,7 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
     for (r, res) in results.into_iter().enumerate() {
         let (a, n) = res?;
         for note in &n {
-            if note.contains("outside the rigid-body") {
+            if note.contains("outside the rigid-body") || note.contains("was calibrated on") {
                 warnings.push(format!("run {}: {note}", r + 1));
             }
         }
