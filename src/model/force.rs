@@ -78,13 +78,18 @@ pub fn reflection_relief_depth_m(
 /// Reflection coefficient of a plane P wave at a free surface for incidence `cos_a` = cos(alpha)
 /// from the surface normal, Poisson's ratio `nu` (Achenbach, Wave propagation in elastic solids,
 /// 5.7; the paper's eq. 1): R = (4 s^2 c sqrt(k^2 - s^2) - (k^2 - 2 s^2)^2) / (same, +), with
-/// s = sin(alpha), c = cos(alpha), k^2 = 2 (1 - nu) / (1 - 2 nu). R = -1 at 0 and 90 deg.
+/// s = sin(alpha), c = cos(alpha), k^2 = 2 (1 - nu) / (1 - 2 nu). R = -1 at 0 and 90 deg (nu > 0).
 pub fn p_wave_reflection(cos_a: f64, nu: f64) -> f64 {
     let c = cos_a.clamp(0.0, 1.0);
     let s2 = 1.0 - c * c;
     let k2 = 2.0 * (1.0 - nu) / (1.0 - 2.0 * nu);
     let a = 4.0 * s2 * c * (k2 - s2).sqrt();
     let b = (k2 - 2.0 * s2) * (k2 - 2.0 * s2);
+    if a + b <= 0.0 {
+        // Grazing incidence with nu = 0 (k^2 = 2): both terms vanish. Toward grazing a ~ 4c
+        // outlasts b ~ 4c^4, so the limit is +1.
+        return 1.0;
+    }
     (a - b) / (a + b)
 }
 
@@ -736,6 +741,9 @@ mod tests {
         }
         let r = p_wave_reflection(45f64.to_radians().cos(), 0.25);
         assert!((r + 0.28286).abs() < 1e-4, "{r}");
+        // nu = 0 at grazing incidence: 0/0 in the formula, +1 in the limit (no NaN).
+        assert_eq!(p_wave_reflection(0.0, 0.0), 1.0);
+        assert!((p_wave_reflection(1e-4, 0.0) - 1.0).abs() < 1e-6);
     }
 
     /// Eq. (2): no reflected wave leaves the incident stress; a full reflection with R = -1 at
