@@ -2,8 +2,9 @@
 //! it, a cavity-expansion normal stress (Forrestal S fc + B rho v_n^2, or the paper's lambda form),
 //! reduced near the free surface (none / ramp / spalled layer / the paper's reflection form),
 //! switched on smoothly in depth and in normal velocity, plus regularised Coulomb friction. Sums
-//! force and moment on the body. With a [`Tunnel`] (`shank_contact = "tunnel"`) a shank element is loaded only by how far it
-//! lies outside the tunnel cut by the nose. The evaluation allocates nothing.
+//! force and moment on the body. With a [`Tunnel`] (`shank_contact = "tunnel"`) a shank element is
+//! loaded only by how far it lies outside the tunnel cut by the nose. The evaluation allocates
+//! nothing.
 
 use super::geometry::Projectile;
 use super::params::{FreeSurface, ModelParams, StressLaw};
