@@ -360,12 +360,9 @@ fn calibrate_writes_a_loadable_named_set() {
     assert_eq!(bad.status.code(), Some(2));
 }
 
-#[test]
-fn bad_params_file_exits_2_naming_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("bad.toml");
-    std::fs::write(&p, "spall_factor = \"lots\"\n").unwrap();
-    let out = ricochet(&[
+/// `simulate` at 900 m/s and 30 deg with the parameter set in `p`.
+fn simulate_with_params(p: &Path) -> Output {
+    ricochet(&[
         "simulate",
         "--velocity-m-s",
         "900",
@@ -373,7 +370,15 @@ fn bad_params_file_exits_2_naming_it() {
         "30",
         "--params",
         p.to_str().unwrap(),
-    ]);
+    ])
+}
+
+#[test]
+fn bad_params_file_exits_2_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.toml");
+    std::fs::write(&p, "spall_factor = \"lots\"\n").unwrap();
+    let out = simulate_with_params(&p);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("bad.toml"));
     assert!(Path::new(&p).exists());
@@ -425,15 +430,7 @@ fn tunnel_shank_contact_loads_from_a_params_file() {
     assert!((20.0..90.0).contains(&a), "{j}");
     // A misspelt contact mode is an input error naming the file.
     std::fs::write(&p, "shank_contact = \"tube\"\n").unwrap();
-    let bad = ricochet(&[
-        "simulate",
-        "--velocity-m-s",
-        "900",
-        "--obliquity-deg",
-        "30",
-        "--params",
-        p.to_str().unwrap(),
-    ]);
+    let bad = simulate_with_params(&p);
     assert_eq!(bad.status.code(), Some(2));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("tunnel.toml") && err.contains("tube"), "{err}");

@@ -29,6 +29,16 @@ fn json_of(out: &Output) -> Value {
     serde_json::from_slice(&out.stdout).expect("stdout is JSON")
 }
 
+/// The header and rows of `run_sheet.csv` in `dir` (the sheet has no quoted fields).
+fn read_sheet(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let csv = std::fs::read_to_string(dir.join("run_sheet.csv")).unwrap();
+    let mut rows = csv
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>());
+    let header = rows.next().expect("a header line");
+    (header, rows.collect())
+}
+
 const CONDITION: &str = "nose=ogive,material=35CrMnSi,velocity_m_s=900";
 
 fn model_critical() -> f64 {
@@ -365,9 +375,7 @@ fn run_sheet_filled_in_is_a_valid_velocity_log() {
     );
     let html = std::fs::read_to_string(dir.path().join("run_sheet.html")).unwrap();
     assert!(html.contains("<table>") && html.contains("S008"));
-    let csv = std::fs::read_to_string(dir.path().join("run_sheet.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (header, rows) = read_sheet(dir.path());
     assert_eq!(
         header,
         [
@@ -391,9 +399,6 @@ fn run_sheet_filled_in_is_a_valid_velocity_log() {
     // The range fills in the interval for 900 m/s over 1 m and an outcome.
     let mut filled = header.join(",");
     filled.push('\n');
-    let rows: Vec<Vec<String>> = lines
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .collect();
     assert_eq!(rows.len(), 8);
     for (k, mut r) in rows.into_iter().enumerate() {
         // earlier_log.csv lies exactly on v = 300 + 5 charge_g: 900 m/s needs 120 g.
@@ -480,14 +485,10 @@ fn sheet_from_a_study_file_takes_its_factors_and_levels() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let (header, rows) = read_sheet(dir.path());
     let csv = std::fs::read_to_string(dir.path().join("run_sheet.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (nose, material, notes) = (col("nose"), col("material"), col("notes"));
-    let rows: Vec<Vec<String>> = lines
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .collect();
     // The study's three 3-level factors fill an L9: nine runs, each level three times.
     assert_eq!(rows.len(), 9, "{csv}");
     for (c, levels) in [

@@ -41,6 +41,22 @@ pub fn mean_nose_pressure_pa(prep: &Prepared, velocity_m_s: f64) -> f64 {
             * velocity_m_s
 }
 
+/// The warning for a mean nose pressure above the projectile's yield strength at this velocity
+/// (the rigid-body assumption fails), if it is.
+pub fn nose_pressure_warning(prep: &Prepared, velocity_m_s: f64) -> Option<String> {
+    let p = &prep.projectile;
+    let pn = mean_nose_pressure_pa(prep, velocity_m_s);
+    (pn > p.material.yield_strength_pa).then(|| {
+        format!(
+            "mean nose pressure {:.0} MPa exceeds the {} yield strength {:.0} MPa: the nose deforms, \
+             the rigid-body model is outside its domain",
+            pn / 1e6,
+            p.material.name,
+            p.material.yield_strength_pa / 1e6
+        )
+    })
+}
+
 /// Warnings for one shot.
 pub fn warnings(
     prep: &Prepared,
@@ -48,18 +64,10 @@ pub fn warnings(
     obliquity_deg: f64,
     shot: &Shot,
 ) -> Vec<String> {
-    let mut w = Vec::new();
+    let mut w: Vec<String> = nose_pressure_warning(prep, velocity_m_s)
+        .into_iter()
+        .collect();
     let p = &prep.projectile;
-    let pn = mean_nose_pressure_pa(prep, velocity_m_s);
-    if pn > p.material.yield_strength_pa {
-        w.push(format!(
-            "mean nose pressure {:.0} MPa exceeds the {} yield strength {:.0} MPa: the nose deforms, \
-             the rigid-body model is outside its domain",
-            pn / 1e6,
-            p.material.name,
-            p.material.yield_strength_pa / 1e6
-        ));
-    }
     let yaw = prep.params.yaw_deg;
     if yaw.abs() > YAW_WARN_DEG {
         w.push(format!(

@@ -125,7 +125,9 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
         }
     }
     let bar = Progress::new(inputs.len() as u64, "model runs", quiet);
-    let results: Vec<Result<(f64, Vec<String>), StudyError>> = inputs
+    // Per run: the angle, notes on the search, and warnings on the model's domain (also notes).
+    type RunResult = Result<(f64, Vec<String>, Vec<String>), StudyError>;
+    let results: Vec<RunResult> = inputs
         .par_iter()
         .enumerate()
         .map(|(r, x)| {
@@ -140,13 +142,14 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
                     if c.status != "ok" {
                         notes.push(c.status.clone());
                     }
-                    let pn = model::validity::mean_nose_pressure_pa(prep, x.velocity_m_s);
-                    if pn > prep.projectile.material.yield_strength_pa {
-                        notes.push(format!("nose pressure {:.0} MPa exceeds the {} yield strength {:.0} MPa: outside the rigid-body model's domain", pn / 1e6, prep.projectile.material.name, prep.projectile.material.yield_strength_pa / 1e6));
-                    }
-                    notes.extend(model::validity::calibration_range_warnings(prep, x.velocity_m_s));
+                    let mut domain: Vec<String> =
+                        model::validity::nose_pressure_warning(prep, x.velocity_m_s)
+                            .into_iter()
+                            .collect();
+                    domain.extend(model::validity::calibration_range_warnings(prep, x.velocity_m_s));
+                    notes.extend(domain.iter().cloned());
                     match c.critical_obliquity_deg {
-                        Some(a) => Ok((a, notes)),
+                        Some(a) => Ok((a, notes, domain)),
                         None => Err(StudyError::Model(format!(
                             "run {} ({} {} at {} m/s): no ricochet up to {} deg, so no critical angle",
                             r + 1, x.nose, x.material, x.velocity_m_s, c.bracket_deg[1]
@@ -162,12 +165,8 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
     let mut notes = Vec::new();
     let mut warnings = Vec::new();
     for (r, res) in results.into_iter().enumerate() {
-        let (a, n) = res?;
-        for note in &n {
-            if note.contains("outside the rigid-body") || note.contains("was calibrated on") {
-                warnings.push(format!("run {}: {note}", r + 1));
-            }
-        }
+        let (a, n, domain) = res?;
+        warnings.extend(domain.iter().map(|w| format!("run {}: {w}", r + 1)));
         per_run.push(vec![a]);
         notes.push(n);
     }
