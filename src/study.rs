@@ -85,15 +85,43 @@ pub enum StudyError {
     /// The statistics engine refused the data.
     #[error("statistics: {0}")]
     Stats(String),
+    /// A data file that cannot be read (file, line and column in the message).
+    #[error(transparent)]
+    Table(#[from] crate::table::TableError),
+    /// The data stage refused or failed on a file (a log, a column map, a join).
+    #[error(transparent)]
+    DataStage(#[from] crate::data::DataError),
+    /// The model refused or failed (a parameter set, a run outside its domain).
+    #[error("model: {0}")]
+    ModelStage(#[from] crate::model::ModelError),
+    /// The model refused or failed on one run or figure (`context` says which).
+    #[error("model: {context}: {source}")]
+    ModelAt {
+        /// The run or figure, in words ("run 3", "trajectory at 60 deg").
+        context: String,
+        /// The model's error.
+        source: crate::model::ModelError,
+    },
+    /// The statistics engine refused the data.
+    #[error("statistics: {0}")]
+    Statistics(#[from] crate::stats::StatsError),
     /// Drawing the report failed.
     #[error(transparent)]
     Report(#[from] report::ReportError),
 }
 
 impl StudyError {
-    /// Whether the error is the user's input (exit 2) rather than an internal failure.
+    /// A model error on one run or figure, keeping its type.
+    pub fn model_at(context: impl Into<String>) -> impl FnOnce(crate::model::ModelError) -> Self {
+        let context = context.into();
+        move |source| StudyError::ModelAt { context, source }
+    }
+
+    /// Whether the error is the user's input (exit 2) rather than an internal failure, by its
+    /// type ([`crate::error::Classify`]).
     pub fn is_input(&self) -> bool {
-        !matches!(self, StudyError::Report(_))
+        use crate::error::{Classify, ErrorKind};
+        self.kind() == ErrorKind::Input
     }
 }
 
@@ -198,7 +226,7 @@ impl Study {
         if self.embedded && !path.is_file() {
             if let Some((_, text)) = EMBEDDED_DATA.iter().find(|(name, _)| *name == p) {
                 return read_csv_bytes(&path, text.as_bytes().to_vec(), opts)
-                    .map_err(|e| StudyError::Data(e.to_string()));
+                    .map_err(StudyError::from);
             }
         }
         if !path.is_file() {
@@ -208,7 +236,7 @@ impl Study {
                 format!("data file {} does not exist", path.display()),
             ));
         }
-        read_table(&path, opts).map_err(|e| StudyError::Data(e.to_string()))
+        read_table(&path, opts).map_err(StudyError::from)
     }
 
     /// An [`StudyError::Invalid`] pointing at the first line holding `needle`.

@@ -570,9 +570,10 @@ fn a_log_piped_to_dev_stdin_reads_like_the_file() {
 }
 
 #[test]
-fn out_of_domain_numbers_and_unknown_outcomes_are_rejected_by_line() {
-    // An obliquity of 95 or -5 deg, a negative mass and an outcome no test records are bad
-    // records: each is rejected with its line and reason, the good shot passes.
+fn out_of_domain_numbers_are_rejected_by_line_and_unknown_outcomes_warned() {
+    // An obliquity of 95 or -5 deg and a negative mass are bad records: each is rejected with
+    // its line and reason. An outcome no test records keeps its (good) velocity and is warned
+    // about by line, the one rule every command applies to outcome words (data::outcome).
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("log.csv");
     std::fs::write(
@@ -585,17 +586,18 @@ fn out_of_domain_numbers_and_unknown_outcomes_are_rejected_by_line() {
          BOUNCE,1,1000,ogive,steel,80,bounced,60\n",
     )
     .unwrap();
-    let v = json_of(&["velocity", p(&log), "--format", "json"]);
+    let (code, out, err) = run(&["velocity", p(&log), "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("line 6: column 'outcome': 'bounced' is not one of ricochet,"),
+        "{err}"
+    );
+    let v: Value = serde_json::from_str(&out).unwrap();
     let r = rejected(&v);
     let codes: Vec<(u64, &str)> = r.iter().map(|(l, _, c)| (*l, c[0].as_str())).collect();
     assert_eq!(
         codes,
-        [
-            (3, "out_of_domain"),
-            (4, "out_of_domain"),
-            (5, "out_of_domain"),
-            (6, "unknown_outcome")
-        ]
+        [(3, "out_of_domain"), (4, "out_of_domain"), (5, "out_of_domain")]
     );
     let reasons: Vec<&str> = v["rejected"]
         .as_array()
@@ -611,8 +613,11 @@ fn out_of_domain_numbers_and_unknown_outcomes_are_rejected_by_line() {
         reasons[2].split("; ").next(),
         Some("mass_g is -80 (expected a value > 0)")
     );
-    assert!(reasons[3].starts_with("outcome 'bounced' is not one of ricochet,"));
-    assert_eq!(v["shots"].as_array().unwrap().len(), 1);
+    let shots = v["shots"].as_array().unwrap();
+    assert_eq!(shots.len(), 2);
+    // The outcome is written in its canonical spelling; an unknown word as written.
+    assert_eq!(shots[0]["outcome"], "ricochet");
+    assert_eq!(shots[1]["outcome"], "bounced");
 }
 
 #[test]
@@ -677,7 +682,7 @@ fn critical_angle_data_warns_on_unknown_outcomes_and_orders_numeric_groups() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        err.contains("line 4: outcome 'bounced' is not one of"),
+        err.contains("line 4: column 'outcome': 'bounced' is not one of"),
         "{err}"
     );
     let rows: Vec<Vec<&str>> = out

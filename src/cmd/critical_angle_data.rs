@@ -16,7 +16,8 @@
 use super::grid::print_rows;
 use super::{print_json, CliError, CmdResult, Format};
 use crate::data::binary::{fit, BinaryFit, Link, Separation};
-use crate::data::checks::{is_known_outcome, OBLIQUITY_DOMAIN_DEG, OUTCOMES};
+use crate::data::checks::OBLIQUITY_DOMAIN_DEG;
+use crate::data::outcome::read_outcome;
 use crate::table::{read_table, CsvOptions};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
@@ -58,16 +59,6 @@ pub fn run(args: &super::critical_angle::CriticalAngleArgs) -> CmdResult {
         super::critical_angle::Link::Probit => Link::Probit,
     };
     run_data(path, &args.by, link, args.format)
-}
-
-/// Is this outcome text a ricochet (Some(true)), another outcome (Some(false)) or no test (None)?
-pub fn classify_outcome(text: &str) -> Option<bool> {
-    let t = text.trim().to_ascii_lowercase().replace(['_', ' '], "-");
-    match t.as_str() {
-        "ricochet" => Some(true),
-        "no-test" | "notest" => None,
-        _ => Some(false),
-    }
 }
 
 /// Fits every group of the shots file and prints the result.
@@ -121,15 +112,11 @@ pub fn run_data(path: &Path, by: &[String], link: Link, format: Format) -> CmdRe
                 path.display()
             )));
         }
-        if !is_known_outcome(o) {
-            eprintln!(
-                "warning: {}: line {line}: outcome '{}' is not one of {}; counted as a non-event",
-                path.display(),
-                o.trim(),
-                OUTCOMES.join(", ")
-            );
+        let cell = read_outcome(Some(o));
+        if let Some(warning) = cell.warning(path, line) {
+            eprintln!("warning: {warning}");
         }
-        let Some(event) = classify_outcome(o) else {
+        let Some(event) = cell.event() else {
             continue;
         };
         let key: GroupKey = keys
@@ -251,18 +238,4 @@ pub fn group_json(f: &BinaryFit) -> Map<String, Value> {
     }
     m.insert("status".into(), json!(status));
     m
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn outcomes_classify_as_the_contract_says() {
-        assert_eq!(classify_outcome("Ricochet"), Some(true));
-        assert_eq!(classify_outcome("no-test"), None);
-        assert_eq!(classify_outcome("No test"), None);
-        assert_eq!(classify_outcome("embed"), Some(false));
-        assert_eq!(classify_outcome("stuck in target"), Some(false));
-    }
 }

@@ -12,14 +12,7 @@ pub enum Align {
     LabelsThenNumbers,
 }
 
-/// Quotes a CSV cell when it holds a comma, a quote or a line break (RFC 4180).
-fn csv_cell(c: &str) -> String {
-    if c.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", c.replace('"', "\"\""))
-    } else {
-        c.to_string()
-    }
-}
+use crate::format::{csv_field as csv_cell, markdown_cell};
 
 /// A number as a cell in `format`: in CSV in full (Rust's shortest round-trip form), an absent one
 /// empty; in the table and Markdown to `decimals` places, an absent one "-".
@@ -53,7 +46,7 @@ pub fn render(format: Format, headers: &[&str], rows: &[Vec<String>], align: Ali
             }
         }
         Format::Markdown => {
-            let cell = |c: &str| c.replace('|', "\\|");
+            let cell = markdown_cell;
             push(format!(
                 "| {} |",
                 headers

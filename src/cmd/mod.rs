@@ -58,6 +58,14 @@ impl CliError {
             message: message.to_string(),
         }
     }
+    /// An error of the library, with the exit code of its kind ([`crate::error::Classify`]):
+    /// input 2, internal 1.
+    pub fn from_classified<E: crate::error::Classify + fmt::Display>(e: E) -> Self {
+        match e.kind() {
+            crate::error::ErrorKind::Input => CliError::input(e),
+            crate::error::ErrorKind::Internal => CliError::internal(e),
+        }
+    }
     /// A check that failed: exit code 3.
     pub fn check_failed(message: impl fmt::Display) -> Self {
         Self {
@@ -75,10 +83,7 @@ impl fmt::Display for CliError {
 
 impl From<crate::io::IoError> for CliError {
     fn from(e: crate::io::IoError) -> Self {
-        match e {
-            crate::io::IoError::WouldOverwriteInput(_) => CliError::input(e),
-            crate::io::IoError::Write { .. } => CliError::internal(e),
-        }
+        CliError::from_classified(e)
     }
 }
 

@@ -285,6 +285,9 @@ fn next(a: NextArgs) -> CmdResult {
         .as_ref()
         .map(|c| (c.nose.as_str(), c.material.as_str()));
     let hist = read_history(&a.history, "obliquity_deg", filter).map_err(plan_err)?;
+    for warning in &hist.warnings {
+        eprintln!("warning: {warning}");
+    }
     let rule = StopRule {
         target_half_width: a.target_half_width_deg,
         level: 0.95,

@@ -48,23 +48,13 @@ pub enum SummaryFormat {
 
 /// Maps a study error to its exit code: the user's input (2) or an internal failure (1).
 pub(crate) fn study_error(e: StudyError) -> CliError {
-    match e {
-        StudyError::Report(r) => report_error(r),
-        e => CliError::input(e),
-    }
+    CliError::from_classified(e)
 }
 
-/// Maps a report error: a refusal to replace a foreign folder is the user's input.
+/// Maps a report error by its type: a refused folder or an unreadable results.json is the
+/// user's input, the rest internal.
 pub(crate) fn report_error(e: ReportError) -> CliError {
-    match &e {
-        ReportError::Folder { reason, .. }
-            if reason.contains("refusing") || reason.contains("not a folder") =>
-        {
-            CliError::input(e)
-        }
-        ReportError::Results { .. } => CliError::input(e),
-        _ => CliError::internal(e),
-    }
+    CliError::from_classified(e)
 }
 
 /// Prints what was written, and how long it took.

@@ -11,39 +11,22 @@
 
 use super::grid::{number_cell, print_rows};
 use super::{print_json, CliError, CmdResult, Format};
-use crate::data::checks::CheckOptions;
 use crate::data::join::Design;
-use crate::data::process::{process, DragChoice, Processed, VelocityOptions};
+use crate::data::outcome::{log_outcome_warnings, read_outcome};
+use crate::data::process::{process, Processed};
 use crate::data::rejects::write_rejects;
-use crate::data::schema::{read_log, ColumnMap, ShotLog};
-use crate::data::velocity::Instrument;
+use crate::data::schema::{read_log, ShotLog};
+use crate::data::settings::{LogSettings, SettingError};
 use crate::data::DataError;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
 
-/// Drag model flag.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
-pub enum DragFlag {
-    /// Fitted decay with 3+ screens, else C_D if given, else none.
-    #[default]
-    Auto,
-    /// No drag correction.
-    None,
-    /// lambda = 2 m / (rho C_D A) from --cd and each shot's mass and diameter.
-    Cd,
-    /// The decay fitted to three or more screens.
-    Fitted,
-}
-
-/// Options shared by `velocity` and `summary`: the log, its map and the checks.
+/// Options shared by `velocity` and `summary`: the log, the design check and the log settings.
 #[derive(Debug, Clone, Args)]
 pub struct LogArgs {
     /// The timer log (CSV or Parquet).
     pub log: PathBuf,
-    /// Column map (TOML) for logs whose headers differ from the canonical names.
-    #[arg(long)]
-    pub map: Option<PathBuf>,
     /// Write rejected rows (line, shot_id, code, reason) to this CSV file.
     #[arg(long)]
     pub rejects: Option<PathBuf>,
@@ -54,36 +37,9 @@ pub struct LogArgs {
     /// mass_g, diameter_mm, obliquity_deg that both files have).
     #[arg(long, value_delimiter = ',')]
     pub factors: Vec<String>,
-    /// Spacing (screen position) tolerance, +/- mm (rectangular: u = T / sqrt 3).
-    #[arg(long, default_value_t = 1.0)]
-    pub spacing_tol_mm: f64,
-    /// Timer resolution, us (u = q / sqrt 6 for an interval).
-    #[arg(long, default_value_t = 0.1)]
-    pub timer_resolution_us: f64,
-    /// Drag model for the extrapolation to the target face.
-    #[arg(long, value_enum, default_value_t = DragFlag::Auto)]
-    pub drag: DragFlag,
-    /// Drag coefficient C_D for the drag model.
-    #[arg(long)]
-    pub cd: Option<f64>,
-    /// Air density, kg/m^3.
-    #[arg(long, default_value_t = 1.225)]
-    pub air_density_kg_m3: f64,
-    /// Relative standard uncertainty of C_D.
-    #[arg(long, default_value_t = 0.1)]
-    pub cd_rel_u: f64,
-    /// Lowest plausible velocity, m/s.
-    #[arg(long, default_value_t = 100.0)]
-    pub v_min_m_s: f64,
-    /// Highest plausible velocity, m/s.
-    #[arg(long, default_value_t = 3000.0)]
-    pub v_max_m_s: f64,
-    /// Largest deviation of a mass from its lot (nose, material) median, percent.
-    #[arg(long, default_value_t = 2.0)]
-    pub mass_tol_pct: f64,
-    /// Smallest lot on which the mass check runs.
-    #[arg(long, default_value_t = 3)]
-    pub min_lot_size: usize,
+    /// Column map, instrument, drag model and check limits (a study's `[response.log]`).
+    #[command(flatten)]
+    pub settings: LogSettings,
 }
 
 /// `velocity` arguments.
@@ -106,68 +62,34 @@ pub fn data_err(e: DataError) -> CliError {
     }
 }
 
-fn positive(name: &str, v: f64) -> Result<f64, CliError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CliError::input(format!(
-            "--{name} {v}: expected a positive number"
-        )))
-    }
+/// A setting error in the words of the command line (`--v-min-m-s 500: ...`).
+fn setting_err(e: SettingError) -> CliError {
+    CliError::input(format!(
+        "--{} {}: {}",
+        e.name.replace('_', "-"),
+        e.value,
+        e.expected
+    ))
 }
 
 /// Reads the log, runs the checks and velocities, and writes the rejects file if asked.
 pub fn load_and_process(a: &LogArgs) -> Result<(ShotLog, Processed), CliError> {
-    let map = match &a.map {
-        Some(p) => ColumnMap::load(p).map_err(data_err)?,
-        None => ColumnMap::default(),
-    };
-    if a.v_min_m_s.partial_cmp(&a.v_max_m_s) != Some(std::cmp::Ordering::Less) {
-        return Err(CliError::input(format!(
-            "--v-min-m-s {} must be below --v-max-m-s {}",
-            a.v_min_m_s, a.v_max_m_s
-        )));
-    }
-    let instrument = Instrument {
-        spacing_tol_m: positive("spacing-tol-mm", a.spacing_tol_mm)? * 1e-3,
-        timer_resolution_us: positive("timer-resolution-us", a.timer_resolution_us)?,
-    };
-    if let Some(cd) = a.cd {
-        positive("cd", cd)?;
-    }
+    let map = a.settings.column_map(Path::new("")).map_err(data_err)?;
+    // The settings are checked before the log is read, so a bad flag costs no reading.
+    a.settings.options(None).map_err(setting_err)?;
     let log = read_log(&a.log, &map).map_err(data_err)?;
     let levels = match &a.design {
         Some(path) => Some(design_levels(path, &a.factors, &log)?),
         None => None,
     };
-    let options = VelocityOptions {
-        instrument,
-        drag: match a.drag {
-            DragFlag::Auto => DragChoice::Auto,
-            DragFlag::None => DragChoice::None,
-            DragFlag::Cd => DragChoice::Cd,
-            DragFlag::Fitted => DragChoice::Fitted,
-        },
-        drag_coefficient: a.cd,
-        air_density_kg_m3: Some(positive("air-density-kg-m3", a.air_density_kg_m3)?),
-        drag_rel_u: Some(a.cd_rel_u.max(0.0)),
-        checks: CheckOptions {
-            v_min_m_s: a.v_min_m_s,
-            v_max_m_s: a.v_max_m_s,
-            mass_tol_pct: positive("mass-tol-pct", a.mass_tol_pct)?,
-            min_lot_size: a.min_lot_size.max(2),
-        },
-        levels,
-    };
-    if a.drag == DragFlag::Cd && a.cd.is_none() {
-        return Err(CliError::input(
-            "--drag cd needs --cd (the drag coefficient)",
-        ));
-    }
+    let options = a.settings.options(levels).map_err(setting_err)?;
     let processed = process(&log, &options);
+    for warning in log_outcome_warnings(&log) {
+        eprintln!("warning: {warning}");
+    }
     if let Some(out) = &a.rejects {
         let mut inputs: Vec<&Path> = vec![&a.log];
-        inputs.extend(a.map.as_deref());
+        inputs.extend(a.settings.map.as_deref());
         inputs.extend(a.design.as_deref());
         write_rejects(out, &a.log, &processed.rejected, &inputs).map_err(data_err)?;
     }
@@ -237,10 +159,16 @@ pub fn shots_json(log: &ShotLog, p: &Processed) -> Vec<Value> {
                     m.insert(name.into(), opt(log.number(name, s.row)));
                 }
             }
-            for name in ["nose", "material", "outcome"] {
+            for name in ["nose", "material"] {
                 if log.text_column(name).is_some() {
                     m.insert(name.into(), json!(log.text_at(name, s.row)));
                 }
+            }
+            if log.text_column("outcome").is_some() {
+                // The one reading of an outcome cell: the canonical word ("No test" is
+                // "no-test"), an unknown word as written.
+                let cell = read_outcome(log.text_at("outcome", s.row));
+                m.insert("outcome".into(), json!(cell.label()));
             }
             Value::Object(m)
         })

@@ -111,11 +111,6 @@ pub enum RejectReason {
         /// The range it must lie in, in words.
         expected: &'static str,
     },
-    /// An outcome that is none of ricochet, penetrate, embed, perforate, no-test.
-    UnknownOutcome {
-        /// The text found.
-        value: String,
-    },
     /// A factor level the design does not have.
     LevelNotInDesign {
         /// The factor column.
@@ -144,7 +139,6 @@ impl RejectReason {
             RejectReason::MassOffLot { .. } => "mass_off_lot",
             RejectReason::LevelNotInDesign { .. } => "level_not_in_design",
             RejectReason::OutOfDomain { .. } => "out_of_domain",
-            RejectReason::UnknownOutcome { .. } => "unknown_outcome",
         }
     }
 }
@@ -196,11 +190,6 @@ impl fmt::Display for RejectReason {
                 value,
                 expected,
             } => write!(f, "{column} is {value} (expected {expected})"),
-            RejectReason::UnknownOutcome { value } => write!(
-                f,
-                "outcome '{value}' is not one of {}",
-                OUTCOMES.join(", ")
-            ),
             RejectReason::LevelNotInDesign {
                 column,
                 value,
@@ -212,16 +201,6 @@ impl fmt::Display for RejectReason {
             ),
         }
     }
-}
-
-/// The outcomes a shot record may carry (compared without case; an empty cell is a shot not yet
-/// fired or not recorded).
-pub const OUTCOMES: [&str; 5] = ["ricochet", "penetrate", "embed", "perforate", "no-test"];
-
-/// Is `text` one of [`OUTCOMES`] (ignoring case and surrounding space)?
-pub fn is_known_outcome(text: &str) -> bool {
-    let t = text.trim();
-    OUTCOMES.iter().any(|o| o.eq_ignore_ascii_case(t))
 }
 
 /// The obliquities a shot can have, deg: from normal incidence up to (not at) grazing.

@@ -3,6 +3,7 @@
 //! This stage owns the log schema and its column map ([`schema`]), velocities with their
 //! uncertainties and the drag extrapolation to the target face ([`velocity`]), the checks that
 //! reject a record with a reason ([`checks`], [`process`]) and the rejects file ([`rejects`]),
+//! the one reading of a shot outcome ([`outcome`]) and of the log options ([`settings`]),
 //! per-condition summaries ([`summary`]), binary-outcome (ricochet / no ricochet) maximum-likelihood
 //! fits ([`binary`]) and the matching of shots to design rows ([`join`]). It reads files through
 //! [`crate::table`]; it does not know the statistics of the design (range analysis, ANOVA) that
@@ -11,9 +12,11 @@
 pub mod binary;
 pub mod checks;
 pub mod join;
+pub mod outcome;
 pub mod process;
 pub mod rejects;
 pub mod schema;
+pub mod settings;
 pub mod summary;
 pub mod velocity;
 

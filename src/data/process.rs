@@ -11,8 +11,19 @@ use super::velocity::{
 };
 use serde::Serialize;
 
-/// Which drag model carries the velocity to the target face.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which drag model carries the velocity to the target face (`--drag`, `drag` in a study).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    clap::ValueEnum,
+    serde::Deserialize,
+    serde::Serialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum DragChoice {
     /// Fitted decay with three or more screens, else C_D when given with mass and diameter, else none.
     #[default]
@@ -433,13 +444,6 @@ fn check_row(
             reasons.push(r);
         } else if let Cell::Value(v) = cells[row] {
             reasons.extend(checks::domain_reason(name, v));
-        }
-    }
-    if let Some(word) = log.text_column("outcome").and_then(|c| c.get(row)) {
-        if !word.trim().is_empty() && !checks::is_known_outcome(word) {
-            reasons.push(RejectReason::UnknownOutcome {
-                value: word.to_string(),
-            });
         }
     }
     let m = measure(log, row, &options.instrument, &mut reasons);

@@ -6,14 +6,7 @@ use super::DataError;
 use crate::io::{refuse_to_overwrite, write_atomic};
 use std::path::Path;
 
-/// Quotes a CSV field when it holds a comma, quote or line break.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
+use crate::format::csv_field;
 
 /// The rejects as CSV text: `line,shot_id,code,reason` (codes and reasons joined by "; ").
 pub fn rejects_csv(source: &Path, rejects: &[Reject]) -> String {

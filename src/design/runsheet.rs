@@ -207,13 +207,7 @@ impl RunSheet {
 
     /// CSV: `run,block,replicate,std_order,<factor>...` with the real values.
     pub fn to_csv(&self) -> String {
-        let quote = |s: &str| {
-            if s.contains([',', '"', '\n']) {
-                format!("\"{}\"", s.replace('"', "\"\""))
-            } else {
-                s.to_string()
-            }
-        };
+        let quote = crate::format::csv_field;
         let mut out = String::from("run,block,replicate,std_order");
         for f in &self.factors {
             out.push(',');

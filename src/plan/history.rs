@@ -1,18 +1,17 @@
 //! Reading the history of a sequential test from a shot-record file in the log schema of
 //! [`crate::data::schema`] (the file `ricochet velocity` reads): the stimulus column
-//! (`obliquity_deg` by default) and `outcome`. "ricochet" is the event; penetrate, embed and
-//! perforate are non-events; "no-test" rows and rows whose outcome is still empty (a run sheet
-//! not yet fired) are skipped and counted. A header-only file is an empty history, not an error.
+//! (`obliquity_deg` by default) and `outcome`, read by [`crate::data::outcome`]: "ricochet" is
+//! the event; penetrate, embed, perforate and unknown words (with a warning) are non-events;
+//! "no-test" rows and rows whose outcome is still empty (a run sheet not yet fired) are skipped
+//! and counted. A header-only file is an empty history, not an error.
 //! With a condition, rows whose `nose` / `material` (when the file has those columns) differ
 //! from it are left out and counted.
 
 use super::{PlanError, Shot};
+use crate::data::outcome::{read_outcome, Outcome, OutcomeCell};
 use crate::table::{read_table, CsvOptions, TableError};
 use serde::Serialize;
 use std::path::Path;
-
-/// Outcome words that are non-events.
-pub const NON_EVENTS: &[&str] = &["penetrate", "embed", "perforate"];
 
 /// The shots read and what was skipped.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -25,6 +24,8 @@ pub struct History {
     pub not_fired: usize,
     /// Rows of another nose or material than the condition.
     pub other_condition: usize,
+    /// Warnings about rows (an unknown outcome word), naming file and line.
+    pub warnings: Vec<String>,
 }
 
 /// Reads a history. `filter` is `(nose, material)` of the condition, if any.
@@ -38,6 +39,7 @@ pub fn read_history(
         no_test: 0,
         not_fired: 0,
         other_condition: 0,
+        warnings: Vec::new(),
     };
     let table = match read_table(path, CsvOptions::default()) {
         Ok(t) => t,
@@ -67,27 +69,22 @@ pub fn read_history(
     let material = text_or_none("material")?;
     for row in 0..table.height() {
         let line = table.line(row);
-        let word = outcome[row]
-            .as_deref()
-            .map(|s| s.trim().to_ascii_lowercase())
-            .unwrap_or_default();
-        if word.is_empty() {
-            out.not_fired += 1;
-            continue;
-        }
-        if word == "no-test" {
-            out.no_test += 1;
-            continue;
-        }
-        let event = if word == "ricochet" {
-            true
-        } else if NON_EVENTS.contains(&word.as_str()) {
-            false
-        } else {
-            return Err(PlanError::History(format!(
-                "{}: line {line}: column 'outcome': '{word}' is not an outcome (expected ricochet, penetrate, embed, perforate or no-test)",
-                path.display()
-            )));
+        // The one reading of an outcome cell (crate::data::outcome): an unknown word is a
+        // non-event with a warning, as in every other command.
+        let cell = read_outcome(outcome[row].as_deref());
+        let event = match &cell {
+            OutcomeCell::Empty => {
+                out.not_fired += 1;
+                continue;
+            }
+            OutcomeCell::Known(Outcome::NoTest) => {
+                out.no_test += 1;
+                continue;
+            }
+            other => {
+                out.warnings.extend(other.warning(path, line));
+                other.event() == Some(true)
+            }
         };
         if let Some((want_nose, want_material)) = filter {
             let differs = |col: &Option<Vec<Option<String>>>, want: &str| {
@@ -155,17 +152,25 @@ mod tests {
     }
 
     #[test]
-    fn header_only_is_empty_and_bad_outcome_names_the_line() {
+    fn header_only_is_empty_and_unknown_outcome_names_the_line() {
         let f = write("shot_id,obliquity_deg,outcome\n");
         assert!(read_history(f.path(), "obliquity_deg", None)
             .unwrap()
             .shots
             .is_empty());
-        let f = write("shot_id,obliquity_deg,outcome\n1,60,bounce\n");
-        let e = read_history(f.path(), "obliquity_deg", None)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("line 2") && e.contains("bounce"), "{e}");
+        // An unknown word is a non-event with a warning naming its line (one rule everywhere).
+        let f = write("shot_id,obliquity_deg,outcome\n1,60,bounce\n2,50,No test\n");
+        let h = read_history(f.path(), "obliquity_deg", None).unwrap();
+        assert_eq!(h.shots.len(), 1);
+        assert!(!h.shots[0].event);
+        assert_eq!(h.no_test, 1);
+        assert!(
+            h.warnings.len() == 1
+                && h.warnings[0].contains("line 2")
+                && h.warnings[0].contains("bounce"),
+            "{:?}",
+            h.warnings
+        );
         let f = write("shot_id,outcome\n1,ricochet\n");
         let e = read_history(f.path(), "obliquity_deg", None)
             .unwrap_err()

@@ -320,13 +320,7 @@ fn predict(
     Ok((outcome, crit))
 }
 
-fn csv_cell(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
+use crate::format::{csv_field as csv_cell, html_escape};
 
 /// The sheet as CSV in the log schema (header = the canonical columns).
 pub fn to_csv(sheet: &Sheet) -> String {
@@ -341,13 +335,6 @@ pub fn to_csv(sheet: &Sheet) -> String {
         out.push('\n');
     }
     out
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// The sheet as a printable HTML page (one row per shot, blank cells to write in).

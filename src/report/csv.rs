@@ -6,13 +6,7 @@ use super::{Exporter, OutputFile, Rendered, ReportError};
 /// The CSV exporter.
 pub(super) struct Csv;
 
-fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
+use crate::format::csv_field as field;
 
 impl Exporter for Csv {
     fn export(&self, r: &Rendered<'_>) -> Result<Vec<OutputFile>, ReportError> {

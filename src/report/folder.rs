@@ -16,6 +16,13 @@ fn folder_err(path: &Path, reason: impl std::fmt::Display) -> ReportError {
     }
 }
 
+fn refused(path: &Path, reason: &str) -> ReportError {
+    ReportError::FolderRefused {
+        path: path.to_path_buf(),
+        reason: reason.to_string(),
+    }
+}
+
 fn sibling(dir: &Path, tag: &str) -> PathBuf {
     let name = dir
         .file_name()
@@ -54,14 +61,14 @@ pub fn write_report_keeping(
     }
     if dir.exists() {
         if !dir.is_dir() {
-            return Err(folder_err(dir, "exists and is not a folder"));
+            return Err(refused(dir, "exists and is not a folder"));
         }
         let empty = fs::read_dir(dir)
             .map_err(|e| folder_err(dir, e))?
             .next()
             .is_none();
         if !empty && !dir.join("results.json").is_file() {
-            return Err(folder_err(dir, "exists, is not empty and holds no results.json: refusing to replace a folder that is not a ricochet report"));
+            return Err(refused(dir, "exists, is not empty and holds no results.json: refusing to replace a folder that is not a ricochet report"));
         }
     }
     let parent = dir

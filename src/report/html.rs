@@ -1,26 +1,12 @@
 //! `report.html`: one self-contained page (inline CSS and SVG, no scripts, no external
 //! references, nothing fetched from the network) that a browser opens from disk.
 
-use super::{Exporter, OutputFile, Rendered, ReportError, Table};
+use super::{Exporter, OutputFile, Rendered, ReportError, ReportTable};
 
 /// The HTML exporter.
 pub(super) struct Html;
 
-/// Escapes text for HTML element content and attribute values.
-pub(crate) fn escape(s: &str) -> String {
-    let mut o = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '<' => o.push_str("&lt;"),
-            '>' => o.push_str("&gt;"),
-            '&' => o.push_str("&amp;"),
-            '"' => o.push_str("&quot;"),
-            '\'' => o.push_str("&#39;"),
-            c => o.push(c),
-        }
-    }
-    o
-}
+pub(crate) use crate::format::html_escape as escape;
 
 const CSS: &str = "body{font-family:system-ui,sans-serif;margin:2rem auto;max-width:1100px;padding:0 1rem;color:#222;line-height:1.45}\
 h1{font-size:1.6rem;margin-bottom:.2rem}h2{font-size:1.2rem;margin-top:2rem;border-bottom:1px solid #ccc}\
@@ -32,7 +18,7 @@ td:first-child,th:first-child{text-align:left}td.bad{background:#fde0dc;font-wei
 figure{margin:1rem 0}figcaption{font-size:.9rem;color:#555}svg{max-width:100%;height:auto}\
 .meta td{text-align:left}";
 
-fn table_html(t: &Table, out: &mut String) {
+fn table_html(t: &ReportTable, out: &mut String) {
     out.push_str(&format!("<h3>{}</h3>\n<table>\n<tr>", escape(&t.title)));
     for h in &t.header {
         out.push_str(&format!("<th>{}</th>", escape(h)));

@@ -1,16 +1,14 @@
 //! `report.md`: the same content as the HTML page, for wikis and notebooks; figures are linked
 //! as the SVG files beside it.
 
-use super::{Exporter, OutputFile, Rendered, Report, ReportError, Table};
+use super::{Exporter, OutputFile, Rendered, Report, ReportError, ReportTable};
 
 /// The Markdown exporter.
 pub(super) struct Markdown;
 
-fn cell(s: &str) -> String {
-    s.replace('|', "\\|").replace('\n', " ")
-}
+use crate::format::markdown_cell as cell;
 
-fn table_md(t: &Table, o: &mut String) {
+fn table_md(t: &ReportTable, o: &mut String) {
     o.push_str(&format!(
         "### {}\n\n| {} |\n|{}\n",
         t.title,

@@ -14,7 +14,7 @@ mod tables;
 mod types;
 
 pub use folder::{read_results, read_results_text, write_report, write_report_keeping};
-pub use tables::{fmt_num, poly_text, Cell, Table};
+pub use tables::{fmt_num, poly_text, ReportCell, ReportTable};
 pub use types::*;
 
 /// Errors from building or writing a report.
@@ -29,6 +29,15 @@ pub enum ReportError {
         /// The folder or file concerned.
         path: std::path::PathBuf,
         /// What went wrong.
+        reason: String,
+    },
+    /// The output folder cannot take a report (a file, or a folder that is not a ricochet
+    /// report): the user's input, refused before anything is written.
+    #[error("report folder {path}: {reason}")]
+    FolderRefused {
+        /// The folder concerned.
+        path: std::path::PathBuf,
+        /// Why it cannot be used.
         reason: String,
     },
     /// `results.json` could not be read back.
@@ -65,7 +74,7 @@ pub struct Rendered<'a> {
     /// The report data.
     pub report: &'a Report,
     /// The report's tables, in display order.
-    pub tables: Vec<Table>,
+    pub tables: Vec<ReportTable>,
     /// The figures, in display order.
     pub figures: Vec<Figure>,
 }

@@ -5,7 +5,7 @@ use super::types::{AnovaSection, RangeRow, Report};
 
 /// A table cell.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Cell {
+pub enum ReportCell {
     /// Text.
     Text(String),
     /// A number (formatted by the exporter).
@@ -14,38 +14,38 @@ pub enum Cell {
     Empty,
 }
 
-impl Cell {
+impl ReportCell {
     /// The cell for reading: numbers rounded by [`fmt_num`].
     pub fn display(&self) -> String {
         match self {
-            Cell::Text(s) => s.clone(),
-            Cell::Num(v) => fmt_num(*v),
-            Cell::Empty => String::new(),
+            ReportCell::Text(s) => s.clone(),
+            ReportCell::Num(v) => fmt_num(*v),
+            ReportCell::Empty => String::new(),
         }
     }
     /// The cell for programs: numbers with every digit (shortest round-trip form).
     pub fn exact(&self) -> String {
         match self {
-            Cell::Text(s) => s.clone(),
-            Cell::Num(v) => format!("{v}"),
-            Cell::Empty => String::new(),
+            ReportCell::Text(s) => s.clone(),
+            ReportCell::Num(v) => format!("{v}"),
+            ReportCell::Empty => String::new(),
         }
     }
 }
 
-fn opt(v: Option<f64>) -> Cell {
+fn opt(v: Option<f64>) -> ReportCell {
     v.filter(|x| x.is_finite())
-        .map(Cell::Num)
-        .unwrap_or(Cell::Empty)
+        .map(ReportCell::Num)
+        .unwrap_or(ReportCell::Empty)
 }
 
-fn text(s: impl Into<String>) -> Cell {
-    Cell::Text(s.into())
+fn text(s: impl Into<String>) -> ReportCell {
+    ReportCell::Text(s.into())
 }
 
 /// A titled table; `id` is its CSV file stem.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Table {
+pub struct ReportTable {
     /// File stem for the CSV export, e.g. `anova`.
     pub id: String,
     /// Heading.
@@ -53,25 +53,13 @@ pub struct Table {
     /// Column names.
     pub header: Vec<String>,
     /// Rows of cells.
-    pub rows: Vec<Vec<Cell>>,
+    pub rows: Vec<Vec<ReportCell>>,
 }
 
 /// Formats a number for reading: integers as integers, else 4 decimals trimmed, tiny values in
 /// scientific notation.
 pub fn fmt_num(v: f64) -> String {
-    if !v.is_finite() {
-        return String::new();
-    }
-    let a = v.abs();
-    if (v - v.round()).abs() < 1e-9 * a.max(1.0) && a < 1e15 {
-        return format!("{:.0}", v.round());
-    }
-    if !(1e-3..1e9).contains(&a) {
-        return format!("{v:.3e}");
-    }
-    let s = format!("{v:.4}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    s.to_string()
+    crate::format::number(v, crate::format::Precision::Decimals(4))
 }
 
 fn range_table(
@@ -79,7 +67,7 @@ fn range_table(
     title: &str,
     rows: &[RangeRow],
     levels: &dyn Fn(&str) -> Vec<String>,
-) -> Table {
+) -> ReportTable {
     let mut out = Vec::new();
     for r in rows {
         let names = levels(&r.factor);
@@ -87,15 +75,15 @@ fn range_table(
             out.push(vec![
                 text(&r.factor),
                 text(names.get(i).cloned().unwrap_or_else(|| (i + 1).to_string())),
-                Cell::Num(*k),
-                Cell::Num(*m),
-                Cell::Num(r.range_means),
-                Cell::Num(r.rank as f64),
+                ReportCell::Num(*k),
+                ReportCell::Num(*m),
+                ReportCell::Num(r.range_means),
+                ReportCell::Num(r.rank as f64),
                 text(&r.best_level),
             ]);
         }
     }
-    Table {
+    ReportTable {
         id: id.into(),
         title: title.into(),
         header: [
@@ -113,8 +101,8 @@ fn range_table(
     }
 }
 
-fn anova_table(id: String, a: &AnovaSection) -> Table {
-    Table {
+fn anova_table(id: String, a: &AnovaSection) -> ReportTable {
+    ReportTable {
         id,
         title: a.title.clone(),
         header: [
@@ -135,8 +123,8 @@ fn anova_table(id: String, a: &AnovaSection) -> Table {
             .map(|r| {
                 vec![
                     text(&r.source),
-                    Cell::Num(r.df),
-                    Cell::Num(r.ss),
+                    ReportCell::Num(r.df),
+                    ReportCell::Num(r.ss),
                     opt(r.ms),
                     opt(r.f),
                     opt(r.p),
@@ -149,7 +137,7 @@ fn anova_table(id: String, a: &AnovaSection) -> Table {
 }
 
 /// Every table of the report, in display order.
-pub fn tables(r: &Report) -> Vec<Table> {
+pub fn tables(r: &Report) -> Vec<ReportTable> {
     let mut t = Vec::new();
     let levels = |f: &str| -> Vec<String> {
         r.factors
@@ -176,7 +164,7 @@ pub fn tables(r: &Report) -> Vec<Table> {
         );
     }
     header.push("notes".into());
-    t.push(Table {
+    t.push(ReportTable {
         id: "design".into(),
         title: format!("Design {} and responses", r.design.array),
         header,
@@ -185,7 +173,7 @@ pub fn tables(r: &Report) -> Vec<Table> {
             .rows
             .iter()
             .map(|row| {
-                let mut c = vec![Cell::Num(row.run as f64)];
+                let mut c = vec![ReportCell::Num(row.run as f64)];
                 for (f, &l) in r.factors.iter().zip(&row.levels) {
                     c.push(text(
                         f.levels
@@ -198,8 +186,8 @@ pub fn tables(r: &Report) -> Vec<Table> {
                     c.push(
                         row.responses
                             .get(k)
-                            .map(|v| Cell::Num(*v))
-                            .unwrap_or(Cell::Empty),
+                            .map(|v| ReportCell::Num(*v))
+                            .unwrap_or(ReportCell::Empty),
                     );
                 }
                 c.push(text(row.notes.join("; ")));
@@ -234,7 +222,7 @@ pub fn tables(r: &Report) -> Vec<Table> {
         ));
     }
     if let Some(g) = &r.regression {
-        t.push(Table {
+        t.push(ReportTable {
             id: "regression".into(),
             title: format!("Regression: {}", g.equation),
             header: ["term", "estimate", "std error", "t", "p"]
@@ -246,17 +234,17 @@ pub fn tables(r: &Report) -> Vec<Table> {
                 .map(|c| {
                     vec![
                         text(&c.term),
-                        Cell::Num(c.estimate),
-                        Cell::Num(c.std_error),
-                        Cell::Num(c.t),
-                        Cell::Num(c.p),
+                        ReportCell::Num(c.estimate),
+                        ReportCell::Num(c.std_error),
+                        ReportCell::Num(c.t),
+                        ReportCell::Num(c.p),
                     ]
                 })
                 .collect(),
         });
         if !g.predictions.is_empty() {
             let pct = format!("{:.0}%", 100.0 * g.level);
-            t.push(Table {
+            t.push(ReportTable {
                 id: "predictions".into(),
                 title: format!("Predictions with {pct} confidence and prediction intervals"),
                 header: vec![
@@ -272,7 +260,7 @@ pub fn tables(r: &Report) -> Vec<Table> {
                     .iter()
                     .map(|p| {
                         [p.x, p.fit, p.ci[0], p.ci[1], p.pi[0], p.pi[1]]
-                            .map(Cell::Num)
+                            .map(ReportCell::Num)
                             .to_vec()
                     })
                     .collect(),
@@ -281,7 +269,7 @@ pub fn tables(r: &Report) -> Vec<Table> {
     }
     if let Some(pc) = &r.paper_check {
         if !pc.level_sums.is_empty() {
-            t.push(Table {
+            t.push(ReportTable {
                 id: "check_level_sums".into(),
                 title: format!("Published level sums against the data ({})", pc.source),
                 header: ["factor", "level", "published", "computed", "agrees"]
@@ -294,8 +282,8 @@ pub fn tables(r: &Report) -> Vec<Table> {
                         vec![
                             text(&s.factor),
                             text(&s.level),
-                            Cell::Num(s.published),
-                            Cell::Num(s.computed),
+                            ReportCell::Num(s.published),
+                            ReportCell::Num(s.computed),
                             text(if s.matches { "yes" } else { "NO" }),
                         ]
                     })
@@ -303,7 +291,7 @@ pub fn tables(r: &Report) -> Vec<Table> {
             });
         }
         if let Some(p) = &pc.polynomial {
-            t.push(Table {
+            t.push(ReportTable {
                 id: "check_polynomial".into(),
                 title: format!(
                     "Published polynomial ({}) against the refit ({}), on {}",
@@ -314,11 +302,15 @@ pub fn tables(r: &Report) -> Vec<Table> {
                 header: ["x", "observed", "published polynomial", "refit"]
                     .map(String::from)
                     .to_vec(),
-                rows: p.rows.iter().map(|r| r.map(Cell::Num).to_vec()).collect(),
+                rows: p
+                    .rows
+                    .iter()
+                    .map(|r| r.map(ReportCell::Num).to_vec())
+                    .collect(),
             });
         }
         for (i, c) in pc.comparisons.iter().enumerate() {
-            t.push(Table {
+            t.push(ReportTable {
                 id: format!("check_comparison_{}", i + 1),
                 title: c.title.clone(),
                 header: vec![
@@ -328,7 +320,11 @@ pub fn tables(r: &Report) -> Vec<Table> {
                     c.b.clone(),
                     "difference (B - A)".into(),
                 ],
-                rows: c.rows.iter().map(|r| r.map(Cell::Num).to_vec()).collect(),
+                rows: c
+                    .rows
+                    .iter()
+                    .map(|r| r.map(ReportCell::Num).to_vec())
+                    .collect(),
             });
         }
     }
@@ -381,7 +377,7 @@ mod tests {
         assert_eq!(fmt_num(10.36), "10.36");
         assert_eq!(fmt_num(0.000123), "1.230e-4");
         assert_eq!(fmt_num(f64::NAN), "");
-        assert_eq!(Cell::Num(0.1 + 0.2).exact(), "0.30000000000000004");
+        assert_eq!(ReportCell::Num(0.1 + 0.2).exact(), "0.30000000000000004");
     }
 
     #[test]

@@ -13,7 +13,7 @@ use crate::report::{self, poly_text, AnovaSection, Report};
 use crate::stats::{anova, factor::FactorColumn, range, regress, sn};
 
 fn stats_err(e: crate::stats::StatsError) -> StudyError {
-    StudyError::Stats(e.to_string())
+    StudyError::Statistics(e)
 }
 
 /// A name with its unit suffix written out: `velocity_m_s` -> `velocity (m/s)`.

@@ -25,18 +25,11 @@ pub(crate) fn read_series(study: &Study, s: &SeriesSpec) -> Result<Vec<(f64, f64
             )));
         }
     }
-    let xs = t
-        .numbers(&s.x)
-        .map_err(|e| StudyError::Data(e.to_string()))?;
-    let ys = t
-        .numbers(&s.y)
-        .map_err(|e| StudyError::Data(e.to_string()))?;
+    let xs = t.numbers(&s.x).map_err(StudyError::from)?;
+    let ys = t.numbers(&s.y).map_err(StudyError::from)?;
     let mut filters = Vec::new();
     for (c, v) in &s.filter {
-        filters.push((
-            t.text(c).map_err(|e| StudyError::Data(e.to_string()))?,
-            level_key(v),
-        ));
+        filters.push((t.text(c).map_err(StudyError::from)?, level_key(v)));
     }
     let mut out = Vec::new();
     for row in 0..t.height() {
@@ -101,7 +94,7 @@ pub fn check(
         let (y, labels) = flatten(plan, obs);
         let cols = factor_columns(plan, &labels)?;
         let ra = range::analyse(&cols, &y, range::RangeOptions { goal: goal(study)? })
-            .map_err(|e| StudyError::Stats(e.to_string()))?;
+            .map_err(StudyError::from)?;
         let mut published = Vec::new();
         for ls in &c.level_sums {
             let f = plan.factor_index(&ls.factor).ok_or_else(|| {
@@ -133,8 +126,7 @@ pub fn check(
                 });
             }
         }
-        let findings =
-            audit::audit(&ra, &published).map_err(|e| StudyError::Stats(e.to_string()))?;
+        let findings = audit::audit(&ra, &published).map_err(StudyError::from)?;
         for (fd, p) in findings.iter().zip(&published) {
             let level = fd
                 .level
@@ -168,8 +160,8 @@ pub fn check(
             ));
         }
         let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
-        let fit = regress::polynomial(&x, &y, p.published.len() - 1, true)
-            .map_err(|e| StudyError::Stats(e.to_string()))?;
+        let fit =
+            regress::polynomial(&x, &y, p.published.len() - 1, true).map_err(StudyError::from)?;
         let refit: Vec<f64> = fit.coefficients.iter().map(|c| c.estimate).collect();
         let rows: Vec<[f64; 4]> = pts
             .iter()

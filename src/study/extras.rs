@@ -31,7 +31,7 @@ pub fn add(study: &Study, rep: &mut Report, quiet: bool) -> Result<(), StudyErro
                 let mut rec: Vec<TrajectoryPoint> = Vec::new();
                 let shot = prep
                     .shot(t.velocity_m_s, o, Mode::Full, Some(&mut rec))
-                    .map_err(|e| StudyError::Model(format!("trajectory at {o} deg: {e}")))?;
+                    .map_err(StudyError::model_at(format!("trajectory at {o} deg")))?;
                 let step = (rec.len() / 400).max(1);
                 let mut pts: Vec<(f64, f64)> = rec
                     .iter()
@@ -79,7 +79,7 @@ pub fn add(study: &Study, rep: &mut Report, quiet: bool) -> Result<(), StudyErro
             .map(|&(i, v)| {
                 let r = critical::search(&preps[i], v)
                     .map(|a| a.critical_obliquity_deg)
-                    .map_err(|e| StudyError::Model(format!("{} at {v} m/s: {e}", c.noses[i])));
+                    .map_err(StudyError::model_at(format!("{} at {v} m/s", c.noses[i])));
                 bar.inc();
                 r
             })
@@ -142,7 +142,7 @@ fn table_columns(study: &Study, file: &str, cols: &[&str]) -> Result<TextColumns
                 t.column_names().join(", ")
             )));
         }
-        out.push(t.text(c).map_err(|e| StudyError::Data(e.to_string()))?);
+        out.push(t.text(c).map_err(StudyError::from)?);
     }
     Ok((t, out))
 }

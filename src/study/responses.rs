@@ -6,6 +6,7 @@
 use super::resolve::Plan;
 use super::spec::{ModelRole, ResponseSource};
 use super::{Study, StudyError};
+use crate::data::outcome::read_outcome;
 use crate::data::{binary, join};
 use crate::model::{
     self, Material, ModelParams, Nose, Prepared, Projectile, ProjectileSpec, Target,
@@ -36,6 +37,13 @@ pub struct Observations {
 /// Collects the responses of every run of `plan`.
 pub fn collect(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, StudyError> {
     let r = &study.spec.response;
+    if r.log.is_some() && r.source != ResponseSource::Velocity {
+        return Err(study.invalid(
+            "response.log",
+            "[response.log]",
+            "the log settings apply to `source = \"velocity\"` only",
+        ));
+    }
     match r.source {
         ResponseSource::ModelCriticalAngle => from_model(study, plan, quiet),
         ResponseSource::Column => from_column(study, plan),
@@ -65,7 +73,7 @@ pub(crate) fn model_params(study: &Study) -> Result<ModelParams, StudyError> {
                     format!("parameter file {} does not exist", path.display()),
                 ));
             }
-            ModelParams::load(&path).map_err(|e| StudyError::Data(e.to_string()))
+            ModelParams::load(&path).map_err(StudyError::from)
         }
         None => Ok(ModelParams::default_calibrated()),
     }
@@ -79,7 +87,7 @@ pub(crate) fn prepare(
     params: &ModelParams,
 ) -> Result<Prepared, StudyError> {
     let me = |e: model::ModelError| {
-        StudyError::Model(format!("{nose}/{material}/{diameter_mm} mm: {e}"))
+        StudyError::model_at(format!("{nose}/{material}/{diameter_mm} mm"))(e)
     };
     let spec = ProjectileSpec {
         material: Material::from_name(material).map_err(me)?,
@@ -133,7 +141,7 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
         .map(|(r, x)| {
             let prep = &prepared[&(x.nose.clone(), x.material.clone(), x.diameter_mm.to_bits())];
             let out = model::critical::search(prep, x.velocity_m_s)
-                .map_err(|e| StudyError::Model(format!("run {}: {e}", r + 1)))
+                .map_err(StudyError::model_at(format!("run {}", r + 1)))
                 .and_then(|c| {
                     let mut notes = Vec::new();
                     if !c.monotone {
@@ -253,18 +261,15 @@ fn match_rows(
             })
             .collect(),
     )
-    .map_err(|e| StudyError::Data(e.to_string()))?;
+    .map_err(StudyError::from)?;
     let mut levels: Vec<Vec<Option<String>>> = vec![Vec::new(); keep.len()];
     for f in &plan.factors {
-        let col = t
-            .text(&f.column)
-            .map_err(|e| StudyError::Data(e.to_string()))?;
+        let col = t.text(&f.column).map_err(StudyError::from)?;
         for (i, &row) in keep.iter().enumerate() {
             levels[i].push(col[row].clone());
         }
     }
-    let joined =
-        join::join(&design, &levels, values).map_err(|e| StudyError::Data(e.to_string()))?;
+    let joined = join::join(&design, &levels, values).map_err(StudyError::from)?;
     let warn = match study.spec.response.unmatched.as_deref() {
         None | Some("error") => false,
         Some("warn") => true,
@@ -321,9 +326,7 @@ fn from_column(study: &Study, plan: &Plan) -> Result<Observations, StudyError> {
     })?;
     let (path, t) = data_file(study)?;
     require_column(study, &path, &t, col, "response.column")?;
-    let nums = t
-        .numbers(col)
-        .map_err(|e| StudyError::Data(e.to_string()))?;
+    let nums = t.numbers(col).map_err(StudyError::from)?;
     let mut values = Vec::with_capacity(nums.len());
     for (row, v) in nums.into_iter().enumerate() {
         match v {
@@ -381,22 +384,19 @@ fn from_outcomes(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
     let (path, t) = data_file(study)?;
     require_column(study, &path, &t, &ob, "response.obliquity_column")?;
     require_column(study, &path, &t, &oc, "response.outcome_column")?;
-    let obl = t
-        .numbers(&ob)
-        .map_err(|e| StudyError::Data(e.to_string()))?;
-    let out = t.text(&oc).map_err(|e| StudyError::Data(e.to_string()))?;
+    let obl = t.numbers(&ob).map_err(StudyError::from)?;
+    let out = t.text(&oc).map_err(StudyError::from)?;
     let mut keep = Vec::new();
     let mut x = Vec::new();
     let mut ev = Vec::new();
+    let mut unknown_words = Vec::new();
     for row in 0..t.height() {
-        let o = out[row]
-            .as_deref()
-            .unwrap_or("")
-            .trim()
-            .to_ascii_lowercase();
-        if o == "no-test" || o.is_empty() {
+        // The one reading of an outcome cell (crate::data::outcome), as in every command.
+        let cell = read_outcome(out[row].as_deref());
+        let Some(event) = cell.event() else {
             continue;
-        }
+        };
+        unknown_words.extend(cell.warning(&path, t.line(row)));
         let Some(a) = obl[row].filter(|a| a.is_finite()) else {
             return Err(StudyError::Data(format!(
                 "{}: line {}: column '{ob}' is empty or not a number",
@@ -404,11 +404,18 @@ fn from_outcomes(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
                 t.line(row)
             )));
         };
+        if !crate::data::checks::OBLIQUITY_DOMAIN_DEG.contains(&a) {
+            return Err(StudyError::Data(format!(
+                "{}: line {}: column '{ob}': {a} is outside 0 <= obliquity < 90 deg",
+                path.display(),
+                t.line(row)
+            )));
+        }
         keep.push(row);
         x.push(a);
-        ev.push(o == "ricochet");
+        ev.push(event);
     }
-    let mut left_out = Vec::new();
+    let mut left_out = unknown_words;
     let rows = match_rows(study, plan, &path, &t, &keep, &x, &mut left_out)?;
     let mut per_run = Vec::new();
     let mut notes = Vec::new();
@@ -447,25 +454,33 @@ fn from_outcomes(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
 }
 
 fn from_velocity(study: &Study, plan: &Plan) -> Result<Observations, StudyError> {
-    use crate::data::process::{process, VelocityOptions};
-    use crate::data::schema::{read_log, ColumnMap};
+    use crate::data::process::process;
+    use crate::data::schema::read_log;
     let r = &study.spec.response;
+    let settings = r.log.clone().unwrap_or_default();
+    // The same settings as `ricochet velocity`'s flags, checked before any reading.
+    let options = settings.options(None).map_err(|e| {
+        study.invalid(
+            &format!("response.log.{}", e.name),
+            &e.value,
+            e.expected.clone(),
+        )
+    })?;
+    let map = settings
+        .column_map(&study.data_path(""))
+        .map_err(StudyError::from)?;
     let (path, t) = data_file(study)?;
-    let log =
-        read_log(&path, &ColumnMap::default()).map_err(|e| StudyError::Data(e.to_string()))?;
-    let p = process(&log, &VelocityOptions::default());
-    let mut left_out: Vec<String> = p
-        .rejected
-        .iter()
-        .map(|j| {
-            format!(
-                "record rejected by the data checks: {}: line {}: {}",
-                path.display(),
-                j.line,
-                j.reason()
-            )
-        })
-        .collect();
+    let log = read_log(&path, &map).map_err(StudyError::from)?;
+    let p = process(&log, &options);
+    let mut left_out: Vec<String> = crate::data::outcome::log_outcome_warnings(&log);
+    left_out.extend(p.rejected.iter().map(|j| {
+        format!(
+            "record rejected by the data checks: {}: line {}: {}",
+            path.display(),
+            j.line,
+            j.reason()
+        )
+    }));
     let keep: Vec<usize> = p.shots.iter().map(|s| s.row).collect();
     let v: Vec<f64> = p
         .shots

@@ -148,6 +148,10 @@ pub struct ResponseSpec {
     /// A data row that matches no run: `error` (default) or `warn` (left out, listed in the
     /// report's warnings with its line and reason).
     pub unmatched: Option<String>,
+    /// For `velocity`: how the timer log is read and checked, the options of `ricochet
+    /// velocity` (`[response.log]`: `map`, `drag`, `cd`, `v_min_m_s`, ...); paths relative to
+    /// the study file.
+    pub log: Option<crate::data::settings::LogSettings>,
 }
 
 /// `[model]`: values used where no factor gives them.

@@ -1,0 +1,139 @@
+//! The one set of output primitives every printer and exporter uses: CSV fields and rows
+//! (RFC 4180 quoting), HTML and Markdown escaping, and numbers for reading.
+//!
+//! The CLI's table printer (`cmd/grid.rs`), the report exporters (`report/`), the run sheets
+//! (`design/runsheet.rs`, `plan/sheet.rs`) and the rejects file (`data/rejects.rs`) all write
+//! through these functions, so a comma, a quote, a carriage return or a `<` is handled the same
+//! way in every file ricochet writes. Numbers in CSV and JSON are written in full (Rust's
+//! shortest round-trip form) by their callers; [`number`] is for text meant to be read.
+
+/// Quotes a CSV field when it holds a comma, a quote, a line feed or a carriage return
+/// (RFC 4180); doubles the quotes inside.
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// One CSV record (no line ending) from its fields, each quoted as [`csv_field`] needs.
+pub fn csv_row<S: AsRef<str>>(fields: &[S]) -> String {
+    fields
+        .iter()
+        .map(|f| csv_field(f.as_ref()))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Escapes text for HTML (and SVG) element content and attribute values.
+pub fn html_escape(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '&' => o.push_str("&amp;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&#39;"),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+/// Escapes a Markdown table cell: a `|` would end the cell and a line break the row.
+pub fn markdown_cell(s: &str) -> String {
+    s.replace('|', "\\|").replace(['\r', '\n'], " ")
+}
+
+/// How many digits a number for reading keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    /// At most this many decimals, trailing zeros trimmed; integers as integers.
+    Decimals(usize),
+    /// This many significant digits, trailing zeros trimmed.
+    Significant(usize),
+}
+
+/// A number for reading: empty for a non-finite value; exponent form outside [1e-3, 1e9) for
+/// `Decimals` and outside [1e-4, 1e10) for `Significant`; trailing zeros trimmed.
+pub fn number(v: f64, precision: Precision) -> String {
+    if !v.is_finite() {
+        return String::new();
+    }
+    let a = v.abs();
+    match precision {
+        Precision::Decimals(d) => {
+            if (v - v.round()).abs() < 1e-9 * a.max(1.0) && a < 1e15 {
+                return format!("{:.0}", v.round());
+            }
+            if !(1e-3..1e9).contains(&a) {
+                return format!("{v:.3e}");
+            }
+            trim(format!("{v:.d$}"))
+        }
+        Precision::Significant(n) => {
+            if v == 0.0 {
+                return "0".into();
+            }
+            if !(1e-4..1e10).contains(&a) {
+                return format!("{v:.*e}", n.saturating_sub(1).min(6));
+            }
+            let digits = (n as i32 - 1 - a.log10().floor() as i32).max(0) as usize;
+            trim(format!("{v:.digits$}"))
+        }
+    }
+}
+
+fn trim(s: String) -> String {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_quotes_what_would_break_a_record() {
+        assert_eq!(csv_field("plain"), "plain");
+        assert_eq!(csv_field("a,b"), "\"a,b\"");
+        assert_eq!(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
+        assert_eq!(csv_field("line\nbreak"), "\"line\nbreak\"");
+        // A lone carriage return ends a record for many readers: quoted too.
+        assert_eq!(csv_field("cr\rhere"), "\"cr\rhere\"");
+        assert_eq!(csv_row(&["x", "1,5", ""]), "x,\"1,5\",");
+    }
+
+    #[test]
+    fn html_and_markdown_escape_what_they_must() {
+        assert_eq!(
+            html_escape("<b a=\"1\">'&'</b>"),
+            "&lt;b a=&quot;1&quot;&gt;&#39;&amp;&#39;&lt;/b&gt;"
+        );
+        assert_eq!(markdown_cell("a|b\nc"), "a\\|b c");
+    }
+
+    #[test]
+    fn numbers_for_reading() {
+        // Decimals: the report tables' rule.
+        assert_eq!(number(3.0, Precision::Decimals(4)), "3");
+        assert_eq!(number(2.123456, Precision::Decimals(4)), "2.1235");
+        assert_eq!(number(0.5, Precision::Decimals(4)), "0.5");
+        assert_eq!(number(1.5e-5, Precision::Decimals(4)), "1.500e-5");
+        assert_eq!(number(f64::NAN, Precision::Decimals(4)), "");
+        // Significant: the analysis tables' rule.
+        assert_eq!(number(12.0041, Precision::Significant(10)), "12.0041");
+        assert_eq!(
+            number(1.0 / 3.0, Precision::Significant(10)),
+            "0.3333333333"
+        );
+        assert_eq!(number(0.0, Precision::Significant(10)), "0");
+        assert_eq!(number(123456.0, Precision::Significant(4)), "123456");
+        assert_eq!(number(2.5e-7, Precision::Significant(10)), "2.500000e-7");
+    }
+}

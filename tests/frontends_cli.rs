@@ -1,0 +1,282 @@
+//! One library, thin front-ends: the same input file gives the same answer through every
+//! command and through a study, because they all read it with the same library reader.
+
+mod common;
+
+use common::{run, write};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Every spelling of every outcome the shot-record schema knows, an unknown word and an empty
+/// cell; each is the test row of its own group ("lot"), beside four anchor shots that make the
+/// group's logit fit well defined (ricochet at 55 and 65 deg, none at 50 and 60 deg).
+const SPELLINGS: [&str; 12] = [
+    "ricochet",
+    "Ricochet",
+    " RICOCHET ",
+    "no-test",
+    "No test",
+    "NO_TEST",
+    "notest",
+    "Penetrate",
+    "EMBED",
+    "perforate",
+    "bounced",
+    "",
+];
+
+fn shots_file(dir: &Path) -> std::path::PathBuf {
+    let mut text = String::from("shot_id,lot,spacing_m,interval_us,obliquity_deg,outcome\n");
+    let mut id = 0;
+    for (g, word) in SPELLINGS.iter().enumerate() {
+        let lot = format!("g{}", g + 1);
+        for (x, o) in [
+            (50, "embed"),
+            (55, "ricochet"),
+            (60, "embed"),
+            (65, "ricochet"),
+            (58, word),
+        ] {
+            id += 1;
+            text.push_str(&format!("S{id},{lot},1,1100,{x},{o}\n"));
+        }
+    }
+    write(dir, "shots.csv", &text)
+}
+
+fn json(args: &[&str]) -> Value {
+    let o = run(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// What a group's test row means: `Some(true)` ricochet, `Some(false)` a non-event, `None`
+/// left out.
+fn expected_event(word: &str) -> Option<bool> {
+    match word.trim().to_ascii_lowercase().as_str() {
+        "ricochet" => Some(true),
+        "no-test" | "no test" | "no_test" | "notest" | "" => None,
+        // penetrate, embed, perforate, and the unknown word by the one rule.
+        _ => Some(false),
+    }
+}
+
+#[test]
+fn one_shot_file_gives_the_same_outcome_in_every_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let shots = shots_file(dir.path());
+    let path = shots.to_str().unwrap();
+
+    // 1. velocity: the outcome of every shot, in its canonical spelling.
+    let v = json(&["velocity", path, "--format", "json"]);
+    let by_id: BTreeMap<String, Value> = v["shots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| (s["shot_id"].as_str().unwrap().to_string(), s["outcome"].clone()))
+        .collect();
+    assert_eq!(by_id.len(), SPELLINGS.len() * 5, "{v}");
+
+    // 2. critical-angle --data, per group.
+    let ca = json(&[
+        "critical-angle",
+        "--data",
+        path,
+        "--by",
+        "lot",
+        "--format",
+        "json",
+    ]);
+    let groups: BTreeMap<String, &Value> = ca
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| (g["lot"].as_str().unwrap().to_string(), g))
+        .collect();
+
+    // 4. a study over the same file (outcomes response, one run per lot).
+    let levels: Vec<String> = (1..=SPELLINGS.len()).map(|g| format!("\"g{g}\"")).collect();
+    let study = write(
+        dir.path(),
+        "study.toml",
+        &format!(
+            "[study]\ntitle = \"spellings\"\n\n[design]\narray = \"full\"\n\n[[factor]]\nname = \"lot\"\nlevels = [{}]\n\n[response]\nsource = \"outcomes\"\ndata = \"shots.csv\"\n",
+            levels.join(", ")
+        ),
+    );
+    let out = dir.path().join("report");
+    let o = run(&[
+        "run",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let results: Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    let runs = results["design"]["rows"].as_array().unwrap();
+    assert_eq!(runs.len(), SPELLINGS.len());
+
+    for (g, word) in SPELLINGS.iter().enumerate() {
+        let lot = format!("g{}", g + 1);
+        let test_id = format!("S{}", g * 5 + 5);
+        let event = expected_event(word);
+        // velocity
+        let written = &by_id[&test_id];
+        match (event, word.trim()) {
+            (_, "") => assert!(written.is_null(), "{lot}: {written}"),
+            (None, _) => assert_eq!(written, "no-test", "{lot}"),
+            (Some(true), _) => assert_eq!(written, "ricochet", "{lot}"),
+            (Some(false), w) if w == "bounced" => assert_eq!(written, "bounced"),
+            (Some(false), w) => assert_eq!(written, &w.to_ascii_lowercase().as_str(), "{lot}"),
+        }
+        // critical-angle --data: the group's count and its ricochets.
+        let grp = groups[&lot];
+        let (n, k) = match event {
+            None => (4, 2),
+            Some(true) => (5, 3),
+            Some(false) => (5, 2),
+        };
+        assert_eq!(
+            (grp["n"].as_u64().unwrap(), grp["n_ricochet"].as_u64().unwrap()),
+            (n, k),
+            "{lot} ({word:?})"
+        );
+        // The study's run for this lot gives the same estimate, to the bit.
+        let run_of_lot = runs
+            .iter()
+            .find(|r| r["levels"][0].as_u64() == Some(g as u64 + 1))
+            .unwrap();
+        assert_eq!(
+            run_of_lot["responses"][0].as_f64(),
+            grp["critical_obliquity_deg"].as_f64(),
+            "{lot} ({word:?})"
+        );
+        // 3. plan next on this group's shots alone: the same shots counted, the same skipped.
+        let mut hist = String::from("shot_id,obliquity_deg,outcome\n");
+        for (i, line) in std::fs::read_to_string(&shots)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .enumerate()
+        {
+            if i / 5 == g {
+                let f: Vec<&str> = line.split(',').collect();
+                hist.push_str(&format!("{},{},{}\n", f[0], f[4], f[5]));
+            }
+        }
+        let h = write(dir.path(), &format!("hist-{lot}.csv"), &hist);
+        let next = json(&[
+            "plan",
+            "next",
+            "--method",
+            "neyer",
+            "--history",
+            h.to_str().unwrap(),
+            "--low",
+            "40",
+            "--high",
+            "80",
+            "--format",
+            "json",
+        ]);
+        assert_eq!(next["n_shots"].as_u64(), Some(n), "{lot}: {next}");
+        let skipped = &next["skipped"];
+        let (no_test, not_fired) = match (event, word.trim()) {
+            (None, "") => (0, 1),
+            (None, _) => (1, 0),
+            _ => (0, 0),
+        };
+        assert_eq!(
+            (skipped["no_test"].as_u64(), skipped["not_fired"].as_u64()),
+            (Some(no_test), Some(not_fired)),
+            "{lot}: {next}"
+        );
+    }
+}
+
+#[test]
+fn a_study_reads_a_log_with_the_settings_of_velocity() {
+    // A log whose headers differ (a column map, the timer in ms) and a velocity limit that
+    // rejects one shot: the study's [response.log] takes the flags of `ricochet velocity` by
+    // their snake-case names, and the two give the same velocities, to the bit.
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "log.csv",
+        "Shot,Charge (g),dt (ms),Base (m)\nA,60,1.25,1.0\nB,80,1.00,1.0\nC,60,1.30,1.0\nD,80,0.95,1.0\nE,80,0.20,1.0\n",
+    );
+    write(
+        dir.path(),
+        "map.toml",
+        "[columns]\nshot_id = \"Shot\"\ncharge_g = \"Charge (g)\"\ninterval_us = \"dt (ms)\"\nspacing_m = \"Base (m)\"\n\n[scale]\ninterval_us = 1000.0\n",
+    );
+    let log = dir.path().join("log.csv");
+    let map = dir.path().join("map.toml");
+    let v = json(&[
+        "velocity",
+        log.to_str().unwrap(),
+        "--map",
+        map.to_str().unwrap(),
+        "--v-max-m-s",
+        "2000",
+        "--timer-resolution-us",
+        "0.5",
+        "--format",
+        "json",
+    ]);
+    // E (5000 m/s) is above the limit.
+    assert_eq!(v["rejected"][0]["shot_id"], "E", "{v}");
+    let by_charge = |charge: f64| -> Vec<f64> {
+        v["shots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| s["charge_g"].as_f64() == Some(charge))
+            .map(|s| s["velocity_m_s"].as_f64().unwrap())
+            .collect()
+    };
+    let study = write(
+        dir.path(),
+        "study.toml",
+        "[study]\ntitle = \"mapped\"\n\n[design]\narray = \"full\"\n\n[[factor]]\nname = \"charge_g\"\ncolumn = \"Charge (g)\"\nlevels = [60, 80]\n\n[response]\nsource = \"velocity\"\ndata = \"log.csv\"\nunmatched = \"warn\"\n\n[response.log]\nmap = \"map.toml\"\nv_max_m_s = 2000\ntimer_resolution_us = 0.5\n",
+    );
+    let out = dir.path().join("report");
+    let o = run(&[
+        "run",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let results: Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    for (run_index, charge) in [(0, 60.0), (1, 80.0)] {
+        let got: Vec<f64> = results["design"]["rows"][run_index]["responses"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(got, by_charge(charge), "charge {charge}");
+    }
+    // A setting out of range names the study's key.
+    let bad = write(
+        dir.path(),
+        "bad.toml",
+        &std::fs::read_to_string(&study)
+            .unwrap()
+            .replace("v_max_m_s = 2000", "v_max_m_s = 50"),
+    );
+    let o = run(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("response.log.v_min_m_s"), "{err}");
+}
