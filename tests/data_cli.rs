@@ -597,7 +597,11 @@ fn out_of_domain_numbers_are_rejected_by_line_and_unknown_outcomes_warned() {
     let codes: Vec<(u64, &str)> = r.iter().map(|(l, _, c)| (*l, c[0].as_str())).collect();
     assert_eq!(
         codes,
-        [(3, "out_of_domain"), (4, "out_of_domain"), (5, "out_of_domain")]
+        [
+            (3, "out_of_domain"),
+            (4, "out_of_domain"),
+            (5, "out_of_domain")
+        ]
     );
     let reasons: Vec<&str> = v["rejected"]
         .as_array()

@@ -78,7 +78,12 @@ fn one_shot_file_gives_the_same_outcome_in_every_command() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|s| (s["shot_id"].as_str().unwrap().to_string(), s["outcome"].clone()))
+        .map(|s| {
+            (
+                s["shot_id"].as_str().unwrap().to_string(),
+                s["outcome"].clone(),
+            )
+        })
         .collect();
     assert_eq!(by_id.len(), SPELLINGS.len() * 5, "{v}");
 
@@ -133,7 +138,7 @@ fn one_shot_file_gives_the_same_outcome_in_every_command() {
             (_, "") => assert!(written.is_null(), "{lot}: {written}"),
             (None, _) => assert_eq!(written, "no-test", "{lot}"),
             (Some(true), _) => assert_eq!(written, "ricochet", "{lot}"),
-            (Some(false), w) if w == "bounced" => assert_eq!(written, "bounced"),
+            (Some(false), "bounced") => assert_eq!(written, "bounced"),
             (Some(false), w) => assert_eq!(written, &w.to_ascii_lowercase().as_str(), "{lot}"),
         }
         // critical-angle --data: the group's count and its ricochets.
@@ -144,7 +149,10 @@ fn one_shot_file_gives_the_same_outcome_in_every_command() {
             Some(false) => (5, 2),
         };
         assert_eq!(
-            (grp["n"].as_u64().unwrap(), grp["n_ricochet"].as_u64().unwrap()),
+            (
+                grp["n"].as_u64().unwrap(),
+                grp["n_ricochet"].as_u64().unwrap()
+            ),
             (n, k),
             "{lot} ({word:?})"
         );

@@ -138,7 +138,6 @@ fn anova_table(id: String, a: &AnovaSection) -> ReportTable {
 
 /// Every table of the report, in display order.
 pub fn tables(r: &Report) -> Vec<ReportTable> {
-    let mut t = Vec::new();
     let levels = |f: &str| -> Vec<String> {
         r.factors
             .iter()
@@ -146,6 +145,44 @@ pub fn tables(r: &Report) -> Vec<ReportTable> {
             .map(|x| x.levels.clone())
             .unwrap_or_default()
     };
+    let mut t = vec![design_table(r)];
+    if !r.range.is_empty() {
+        t.push(range_table(
+            "range",
+            "Range analysis (K = level sum, k = level mean, R = range of k)",
+            &r.range,
+            &levels,
+        ));
+    }
+    if let Some(sn) = &r.sn {
+        t.push(range_table(
+            "range_sn",
+            &format!("Range analysis of the S/N ratio ({}, dB)", sn.kind),
+            &sn.range,
+            &levels,
+        ));
+    }
+    for (i, a) in r.anova.iter().enumerate() {
+        t.push(anova_table(
+            if i == 0 {
+                "anova".into()
+            } else {
+                format!("anova_{}", i + 1)
+            },
+            a,
+        ));
+    }
+    if let Some(g) = &r.regression {
+        t.extend(regression_tables(g));
+    }
+    if let Some(pc) = &r.paper_check {
+        t.extend(paper_check_tables(pc));
+    }
+    t
+}
+
+/// The design with each run's responses and notes.
+fn design_table(r: &Report) -> ReportTable {
     let max_rep = r
         .design
         .rows
@@ -164,7 +201,7 @@ pub fn tables(r: &Report) -> Vec<ReportTable> {
         );
     }
     header.push("notes".into());
-    t.push(ReportTable {
+    ReportTable {
         id: "design".into(),
         title: format!("Design {} and responses", r.design.array),
         header,
@@ -194,139 +231,119 @@ pub fn tables(r: &Report) -> Vec<ReportTable> {
                 c
             })
             .collect(),
-    });
-    if !r.range.is_empty() {
-        t.push(range_table(
-            "range",
-            "Range analysis (K = level sum, k = level mean, R = range of k)",
-            &r.range,
-            &levels,
-        ));
     }
-    if let Some(sn) = &r.sn {
-        t.push(range_table(
-            "range_sn",
-            &format!("Range analysis of the S/N ratio ({}, dB)", sn.kind),
-            &sn.range,
-            &levels,
-        ));
-    }
-    for (i, a) in r.anova.iter().enumerate() {
-        t.push(anova_table(
-            if i == 0 {
-                "anova".into()
-            } else {
-                format!("anova_{}", i + 1)
-            },
-            a,
-        ));
-    }
-    if let Some(g) = &r.regression {
+}
+
+/// The regression's coefficients and, when asked for, its predictions.
+fn regression_tables(g: &super::RegressionSection) -> Vec<ReportTable> {
+    let mut t = vec![ReportTable {
+        id: "regression".into(),
+        title: format!("Regression: {}", g.equation),
+        header: ["term", "estimate", "std error", "t", "p"]
+            .map(String::from)
+            .to_vec(),
+        rows: g
+            .coefficients
+            .iter()
+            .map(|c| {
+                vec![
+                    text(&c.term),
+                    ReportCell::Num(c.estimate),
+                    ReportCell::Num(c.std_error),
+                    ReportCell::Num(c.t),
+                    ReportCell::Num(c.p),
+                ]
+            })
+            .collect(),
+    }];
+    if !g.predictions.is_empty() {
+        let pct = format!("{:.0}%", 100.0 * g.level);
         t.push(ReportTable {
-            id: "regression".into(),
-            title: format!("Regression: {}", g.equation),
-            header: ["term", "estimate", "std error", "t", "p"]
+            id: "predictions".into(),
+            title: format!("Predictions with {pct} confidence and prediction intervals"),
+            header: vec![
+                g.x.clone(),
+                "fit".into(),
+                format!("CI {pct} low"),
+                format!("CI {pct} high"),
+                format!("PI {pct} low"),
+                format!("PI {pct} high"),
+            ],
+            rows: g
+                .predictions
+                .iter()
+                .map(|p| {
+                    [p.x, p.fit, p.ci[0], p.ci[1], p.pi[0], p.pi[1]]
+                        .map(ReportCell::Num)
+                        .to_vec()
+                })
+                .collect(),
+        });
+    }
+    t
+}
+
+/// The paper check: published level sums, the published polynomial, the table comparisons.
+fn paper_check_tables(pc: &super::PaperCheck) -> Vec<ReportTable> {
+    let mut t = Vec::new();
+    if !pc.level_sums.is_empty() {
+        t.push(ReportTable {
+            id: "check_level_sums".into(),
+            title: format!("Published level sums against the data ({})", pc.source),
+            header: ["factor", "level", "published", "computed", "agrees"]
                 .map(String::from)
                 .to_vec(),
-            rows: g
-                .coefficients
+            rows: pc
+                .level_sums
                 .iter()
-                .map(|c| {
+                .map(|s| {
                     vec![
-                        text(&c.term),
-                        ReportCell::Num(c.estimate),
-                        ReportCell::Num(c.std_error),
-                        ReportCell::Num(c.t),
-                        ReportCell::Num(c.p),
+                        text(&s.factor),
+                        text(&s.level),
+                        ReportCell::Num(s.published),
+                        ReportCell::Num(s.computed),
+                        text(if s.matches { "yes" } else { "NO" }),
                     ]
                 })
                 .collect(),
         });
-        if !g.predictions.is_empty() {
-            let pct = format!("{:.0}%", 100.0 * g.level);
-            t.push(ReportTable {
-                id: "predictions".into(),
-                title: format!("Predictions with {pct} confidence and prediction intervals"),
-                header: vec![
-                    g.x.clone(),
-                    "fit".into(),
-                    format!("CI {pct} low"),
-                    format!("CI {pct} high"),
-                    format!("PI {pct} low"),
-                    format!("PI {pct} high"),
-                ],
-                rows: g
-                    .predictions
-                    .iter()
-                    .map(|p| {
-                        [p.x, p.fit, p.ci[0], p.ci[1], p.pi[0], p.pi[1]]
-                            .map(ReportCell::Num)
-                            .to_vec()
-                    })
-                    .collect(),
-            });
-        }
     }
-    if let Some(pc) = &r.paper_check {
-        if !pc.level_sums.is_empty() {
-            t.push(ReportTable {
-                id: "check_level_sums".into(),
-                title: format!("Published level sums against the data ({})", pc.source),
-                header: ["factor", "level", "published", "computed", "agrees"]
-                    .map(String::from)
-                    .to_vec(),
-                rows: pc
-                    .level_sums
-                    .iter()
-                    .map(|s| {
-                        vec![
-                            text(&s.factor),
-                            text(&s.level),
-                            ReportCell::Num(s.published),
-                            ReportCell::Num(s.computed),
-                            text(if s.matches { "yes" } else { "NO" }),
-                        ]
-                    })
-                    .collect(),
-            });
-        }
-        if let Some(p) = &pc.polynomial {
-            t.push(ReportTable {
-                id: "check_polynomial".into(),
-                title: format!(
-                    "Published polynomial ({}) against the refit ({}), on {}",
-                    crate::report::tables::poly_text(&p.published),
-                    crate::report::tables::poly_text(&p.refit),
-                    p.data
-                ),
-                header: ["x", "observed", "published polynomial", "refit"]
-                    .map(String::from)
-                    .to_vec(),
-                rows: p
-                    .rows
-                    .iter()
-                    .map(|r| r.map(ReportCell::Num).to_vec())
-                    .collect(),
-            });
-        }
-        for (i, c) in pc.comparisons.iter().enumerate() {
-            t.push(ReportTable {
-                id: format!("check_comparison_{}", i + 1),
-                title: c.title.clone(),
-                header: vec![
-                    format!("x ({})", c.a),
-                    c.a.clone(),
-                    format!("x ({})", c.b),
-                    c.b.clone(),
-                    "difference (B - A)".into(),
-                ],
-                rows: c
-                    .rows
-                    .iter()
-                    .map(|r| r.map(ReportCell::Num).to_vec())
-                    .collect(),
-            });
-        }
+    if let Some(p) = &pc.polynomial {
+        t.push(ReportTable {
+            id: "check_polynomial".into(),
+            title: format!(
+                "Published polynomial ({}) against the refit ({}), on {}",
+                poly_text(&p.published),
+                poly_text(&p.refit),
+                p.data
+            ),
+            header: ["x", "observed", "published polynomial", "refit"]
+                .map(String::from)
+                .to_vec(),
+            rows: p
+                .rows
+                .iter()
+                .map(|r| r.map(ReportCell::Num).to_vec())
+                .collect(),
+        });
+    }
+    for (i, c) in pc.comparisons.iter().enumerate() {
+        t.push(ReportTable {
+            id: format!("check_comparison_{}", i + 1),
+            title: c.title.clone(),
+            header: vec![
+                format!("x ({})", c.a),
+                c.a.clone(),
+                format!("x ({})", c.b),
+                c.b.clone(),
+                "difference (B - A)".into(),
+            ],
+            rows: c
+                .rows
+                .iter()
+                .map(|r| r.map(ReportCell::Num).to_vec())
+                .collect(),
+        });
     }
     t
 }

@@ -172,18 +172,56 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
     let cols = factor_columns(plan, &labels)?;
     let ra =
         range::analyse(&cols, &y, range::RangeOptions { goal: goal(study)? }).map_err(stats_err)?;
-    let interactions: Vec<Vec<String>> = plan
-        .interactions
+    let tables = anova_tables(study, plan, &cols, &y)?;
+    let last = tables.pooled.as_ref().unwrap_or(&tables.base);
+    let mut rep = report_skeleton(plan, obs, &ra);
+    rep.anova = tables.sections.clone();
+    effect_figures(plan, obs, &ra, &tables, &mut rep);
+    if let Some(kind) = &spec.sn {
+        rep_sn(study, plan, obs, kind, &mut rep)?;
+    }
+    if let Some(g) = &spec.regression {
+        regression(study, plan, &y, &labels, g, obs, &mut rep)?;
+    }
+    let pooled_significant = tables
+        .pooled
+        .as_ref()
+        .map(|t| pooled_but_significant(&tables.base, t))
+        .unwrap_or_default();
+    rep.ranking = ranking(&ra, last, goal(study)?, &pooled_significant);
+    let mut warnings: Vec<String> = tables.base.notes.clone();
+    if let Some(t) = &tables.pooled {
+        warnings.extend(significant_pooled(&tables.base, t));
+    }
+    rep.warnings = warnings;
+    Ok(rep)
+}
+
+/// The study's ANOVA: the table as designed and, when asked for, the one with terms pooled,
+/// with the report sections of both.
+struct AnovaTables {
+    base: anova::AnovaTable,
+    pooled: Option<anova::AnovaTable>,
+    sections: Vec<AnovaSection>,
+}
+
+/// The interaction terms of the plan, each as its factor names.
+fn interaction_names(plan: &Plan) -> Vec<Vec<String>> {
+    plan.interactions
         .iter()
         .map(|&(a, b)| vec![plan.factors[a].name.clone(), plan.factors[b].name.clone()])
-        .collect();
+        .collect()
+}
+
+/// Checks that every term to pool is a term of the model.
+fn check_pool_terms(study: &Study, plan: &Plan) -> Result<(), StudyError> {
     let terms: Vec<String> = plan
         .factors
         .iter()
         .map(|f| f.name.clone())
-        .chain(interactions.iter().map(|v| v.join(":")))
+        .chain(interaction_names(plan).iter().map(|v| v.join(":")))
         .collect();
-    for p in &spec.pool {
+    for p in &study.spec.analysis.pool {
         if !terms.contains(p) {
             return Err(study.invalid(
                 "analysis.pool",
@@ -192,15 +230,14 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
             ));
         }
     }
-    let base = anova::analyse(
-        &cols,
-        &y,
-        &anova::AnovaOptions {
-            interactions: interactions.clone(),
-            ..Default::default()
-        },
-    )
-    .map_err(stats_err)?;
+    Ok(())
+}
+
+/// Where the error of the designed ANOVA comes from, in words.
+fn base_title(plan: &Plan, base: &anova::AnovaTable, n_obs: usize) -> String {
+    if base.saturated {
+        return "ANOVA (saturated: no error degrees of freedom, no F test)".to_string();
+    }
     let error_from = if plan.error_columns.is_empty() {
         "replicates".to_string()
     } else {
@@ -218,23 +255,40 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
                 .join(", ")
         )
     };
-    let base_title = if base.saturated {
-        "ANOVA (saturated: no error degrees of freedom, no F test)".to_string()
-    } else {
-        format!(
-            "ANOVA (error from {error_from}{})",
-            if y.len() > plan.runs.len() && !plan.error_columns.is_empty() {
-                " and replicates"
-            } else {
-                ""
-            }
-        )
-    };
-    let mut sections = vec![section(base_title, &base)];
+    let and_replicates = n_obs > plan.runs.len() && !plan.error_columns.is_empty();
+    format!(
+        "ANOVA (error from {error_from}{})",
+        if and_replicates {
+            " and replicates"
+        } else {
+            ""
+        }
+    )
+}
+
+fn anova_tables(
+    study: &Study,
+    plan: &Plan,
+    cols: &[FactorColumn],
+    y: &[f64],
+) -> Result<AnovaTables, StudyError> {
+    let spec = &study.spec.analysis;
+    check_pool_terms(study, plan)?;
+    let interactions = interaction_names(plan);
+    let base = anova::analyse(
+        cols,
+        y,
+        &anova::AnovaOptions {
+            interactions: interactions.clone(),
+            ..Default::default()
+        },
+    )
+    .map_err(stats_err)?;
+    let mut sections = vec![section(base_title(plan, &base, y.len()), &base)];
     let pooled = if !spec.pool.is_empty() || spec.pool_auto {
         let t = anova::analyse(
-            &cols,
-            &y,
+            cols,
+            y,
             &anova::AnovaOptions {
                 interactions,
                 pool: spec.pool.clone(),
@@ -243,28 +297,29 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
             },
         )
         .map_err(stats_err)?;
+        let pooled_names = if t.pooled.is_empty() {
+            "nothing".to_string()
+        } else {
+            t.pooled.join(", ")
+        };
         sections.push(section(
-            format!(
-                "ANOVA with {} pooled into the error",
-                if t.pooled.is_empty() {
-                    "nothing".to_string()
-                } else {
-                    t.pooled.join(", ")
-                }
-            ),
+            format!("ANOVA with {pooled_names} pooled into the error"),
             &t,
         ));
         Some(t)
     } else {
         None
     };
-    let last = pooled.as_ref().unwrap_or(&base);
-    let mut warnings = Vec::new();
-    warnings.extend(base.notes.iter().cloned());
-    if let Some(t) = &pooled {
-        warnings.extend(significant_pooled(&base, t));
-    }
-    let mut rep = Report {
+    Ok(AnovaTables {
+        base,
+        pooled,
+        sections,
+    })
+}
+
+/// The report's response, factors, design rows and range table.
+fn report_skeleton(plan: &Plan, obs: &Observations, ra: &range::RangeAnalysis) -> Report {
+    Report {
         response: report::ResponseInfo {
             name: obs.name.clone(),
             unit: obs.unit.clone(),
@@ -293,18 +348,28 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
                 })
                 .collect(),
         },
-        range: range_rows(&ra),
-        anova: sections,
+        range: range_rows(ra),
         ..Default::default()
-    };
+    }
+}
+
+/// Main effects, contributions, the half-normal plot and the interaction plots.
+fn effect_figures(
+    plan: &Plan,
+    obs: &Observations,
+    ra: &range::RangeAnalysis,
+    tables: &AnovaTables,
+    rep: &mut Report,
+) {
+    let last = tables.pooled.as_ref().unwrap_or(&tables.base);
     let y_label = report::with_unit(
         pretty(&obs.name).split(" (").next().unwrap_or(&obs.name),
         &obs.unit,
     );
     rep.figures.main_effects = Some(report::MainEffectsData {
-        y_label: y_label.clone(),
+        y_label,
         grand_mean: ra.grand_mean,
-        factors: effects(&ra, last.residual_sd),
+        factors: effects(ra, last.residual_sd),
     });
     rep.figures.contribution = last
         .rows
@@ -315,58 +380,57 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
             percent: r.percent,
         })
         .collect();
-    rep.figures.half_normal = half_normal(&base, &obs.unit);
+    rep.figures.half_normal = half_normal(&tables.base, &obs.unit);
     for &(a, b) in &plan.interactions {
         rep.figures
             .interactions
             .push(interaction_data(plan, obs, a, b));
     }
-    if let Some(kind) = &spec.sn {
-        let kind = sn_kind(study, kind)?;
-        let mut values = Vec::new();
-        for (r, v) in obs.per_run.iter().enumerate() {
-            let desc = plan
-                .factors
-                .iter()
-                .enumerate()
-                .map(|(f, fac)| format!("{}={}", fac.name, plan.label(r, f)))
-                .collect::<Vec<_>>()
-                .join(", ");
-            values.push(sn::ratio(kind, v, &desc).map_err(stats_err)?);
-        }
-        let run_labels: Vec<Vec<&str>> = (0..plan.factors.len())
-            .map(|f| (0..plan.runs.len()).map(|r| plan.label(r, f)).collect())
-            .collect();
-        let rcols = factor_columns(plan, &run_labels)?;
-        let rs = range::analyse(
-            &rcols,
-            &values,
-            range::RangeOptions {
-                goal: range::Goal::Larger,
-            },
-        )
-        .map_err(stats_err)?;
-        rep.figures.main_effects_sn = Some(report::MainEffectsData {
-            y_label: "S/N ratio (dB)".into(),
-            grand_mean: rs.grand_mean,
-            factors: effects(&rs, None),
-        });
-        rep.sn = Some(report::SnSection {
-            kind: kind.name().to_string(),
-            values_db: values,
-            range: range_rows(&rs),
-        });
+}
+
+/// The S/N ratio of every run, its range analysis and main-effects plot.
+fn rep_sn(
+    study: &Study,
+    plan: &Plan,
+    obs: &Observations,
+    kind: &str,
+    rep: &mut Report,
+) -> Result<(), StudyError> {
+    let kind = sn_kind(study, kind)?;
+    let mut values = Vec::new();
+    for (r, v) in obs.per_run.iter().enumerate() {
+        let desc = plan
+            .factors
+            .iter()
+            .enumerate()
+            .map(|(f, fac)| format!("{}={}", fac.name, plan.label(r, f)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        values.push(sn::ratio(kind, v, &desc).map_err(stats_err)?);
     }
-    if let Some(g) = &spec.regression {
-        regression(study, plan, &y, &labels, g, obs, &mut rep)?;
-    }
-    let pooled_significant = pooled
-        .as_ref()
-        .map(|t| pooled_but_significant(&base, t))
-        .unwrap_or_default();
-    rep.ranking = ranking(&ra, last, goal(study)?, &pooled_significant);
-    rep.warnings = warnings;
-    Ok(rep)
+    let run_labels: Vec<Vec<&str>> = (0..plan.factors.len())
+        .map(|f| (0..plan.runs.len()).map(|r| plan.label(r, f)).collect())
+        .collect();
+    let rcols = factor_columns(plan, &run_labels)?;
+    let rs = range::analyse(
+        &rcols,
+        &values,
+        range::RangeOptions {
+            goal: range::Goal::Larger,
+        },
+    )
+    .map_err(stats_err)?;
+    rep.figures.main_effects_sn = Some(report::MainEffectsData {
+        y_label: "S/N ratio (dB)".into(),
+        grand_mean: rs.grand_mean,
+        factors: effects(&rs, None),
+    });
+    rep.sn = Some(report::SnSection {
+        kind: kind.name().to_string(),
+        values_db: values,
+        range: range_rows(&rs),
+    });
+    Ok(())
 }
 
 /// The half-normal plot of the single-df contrasts, for any design with at least two of them:
