@@ -270,17 +270,7 @@ fn match_rows(
         }
     }
     let joined = join::join(&design, &levels, values).map_err(StudyError::from)?;
-    let warn = match study.spec.response.unmatched.as_deref() {
-        None | Some("error") => false,
-        Some("warn") => true,
-        Some(o) => {
-            return Err(study.invalid(
-                "response.unmatched",
-                &format!("\"{o}\""),
-                format!("'{o}' is not `error` or `warn`"),
-            ))
-        }
-    };
+    let warn = study.spec.response.unmatched == super::spec::Unmatched::Warn;
     for u in &joined.unmatched {
         let msg = format!(
             "{}: line {}: {}",

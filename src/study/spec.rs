@@ -125,6 +125,17 @@ pub enum ResponseSource {
     Velocity,
 }
 
+/// What a study does with a data row that matches no run (`unmatched` under `[response]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Unmatched {
+    /// Stop with an error naming the row (the default).
+    #[default]
+    Error,
+    /// Leave the row out and list it in the report's warnings.
+    Warn,
+}
+
 /// `[response]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -147,7 +158,8 @@ pub struct ResponseSpec {
     pub link: Option<String>,
     /// A data row that matches no run: `error` (default) or `warn` (left out, listed in the
     /// report's warnings with its line and reason).
-    pub unmatched: Option<String>,
+    #[serde(default)]
+    pub unmatched: Unmatched,
     /// For `velocity`: how the timer log is read and checked, the options of `ricochet
     /// velocity` (`[response.log]`: `map`, `drag`, `cd`, `v_min_m_s`, ...); paths relative to
     /// the study file.
