@@ -2,7 +2,7 @@
 //! height its share of the total sum of squares, labelled with its value.
 
 use super::{
-    categories, colour, draw_legend, render, require_finite, seg_end, tick, PlotError, FONT, SIZE,
+    category_chart, colour, draw_legend, render, require_finite, seg_end, PlotError, FONT, SIZE,
 };
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -34,30 +34,15 @@ pub fn contribution_svg(title: &str, bars: &[ContributionBar]) -> Result<String,
         .max(1.0)
         * 1.15;
     render(PLOT, SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 20))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(categories(n), lo.min(0.0)..hi)?;
-        let labels: Vec<String> = bars.iter().map(|b| b.source.clone()).collect();
-        let fmt = move |v: &SegmentValue<usize>| match v {
-            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
-                labels.get(*i).cloned().unwrap_or_default()
-            }
-            SegmentValue::Last => String::new(),
-        };
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(n + 1)
-            .x_label_formatter(&fmt)
-            .y_label_formatter(&tick)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .x_desc("source")
-            .y_desc("contribution to total sum of squares (%)")
-            .draw()?;
+        let mut chart = category_chart(
+            root,
+            title,
+            20,
+            bars.iter().map(|b| b.source.clone()).collect(),
+            lo.min(0.0)..hi,
+            "source",
+            "contribution to total sum of squares (%)",
+        )?;
         let is_error = |s: &str| {
             s.eq_ignore_ascii_case("error") || s.to_ascii_lowercase().starts_with("error")
         };

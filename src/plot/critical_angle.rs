@@ -3,7 +3,8 @@
 //! (like its Table 1) as triangles. A nose keeps its colour across curve, bars and points.
 
 use super::{
-    colour, draw_legend, padded_range, render, require_finite, tick, PlotError, FONT, SIZE,
+    colour, draw_legend, line_swatch, numeric_chart, padded_range, render, require_finite,
+    PlotError, SIZE,
 };
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -88,21 +89,15 @@ pub fn critical_angle_svg(
     let y_range = padded_range(ys);
     let offset = 0.006 * (x_range.end - x_range.start);
     render(PLOT, SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 18))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x_range.clone(), y_range.clone())?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .x_desc("impact velocity (m/s)")
-            .y_desc("critical obliquity from the normal (deg)")
-            .draw()?;
+        let mut chart = numeric_chart(
+            root,
+            title,
+            18,
+            x_range.clone(),
+            y_range.clone(),
+            "impact velocity (m/s)",
+            "critical obliquity from the normal (deg)",
+        )?;
         for c in curves {
             let col = colour_of(&c.nose);
             chart
@@ -111,9 +106,7 @@ pub fn critical_angle_svg(
                     col.stroke_width(2),
                 ))?
                 .label(c.nose.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
-                });
+                .legend(line_swatch(col.stroke_width(2)));
             chart.draw_series(c.points.iter().map(|&p| Circle::new(p, 3, col.filled())))?;
         }
         let mut first_range = true;

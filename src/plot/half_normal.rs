@@ -3,7 +3,8 @@
 //! designs where no error degrees of freedom remain. An optional margin of error (Lenth) is drawn.
 
 use super::{
-    colour, draw_legend, padded_range, render, require_finite, tick, PlotError, FONT, SIZE,
+    colour, draw_legend, line_swatch, numeric_chart, padded_range, render, require_finite, tick,
+    PlotError, FONT, SIZE,
 };
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -40,21 +41,15 @@ pub fn half_normal_svg(
     )
     .end;
     render(PLOT, SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 20))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..x_hi, 0.0..y_hi)?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .x_desc("half-normal quantile")
-            .y_desc(effect_label)
-            .draw()?;
+        let mut chart = numeric_chart(
+            root,
+            title,
+            20,
+            0.0..x_hi,
+            0.0..y_hi,
+            "half-normal quantile",
+            effect_label,
+        )?;
         let c = colour(0);
         chart
             .draw_series(
@@ -85,9 +80,7 @@ pub fn half_normal_svg(
                     m.stroke_width(1),
                 ))?
                 .label(format!("margin of error (Lenth) = {}", tick(&me)))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], m.stroke_width(1))
-                });
+                .legend(line_swatch(m.stroke_width(1)));
         }
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })

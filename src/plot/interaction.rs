@@ -2,8 +2,7 @@
 //! B level). Parallel lines mean no interaction; crossing or diverging lines mean one.
 
 use super::{
-    categories, colour, draw_legend, padded_range, render, require_finite, tick, PlotError, FONT,
-    SIZE,
+    category_chart, colour, draw_legend, padded_range, render, require_finite, PlotError, SIZE,
 };
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -52,30 +51,15 @@ pub fn interaction_svg(
     require_finite(PLOT, "cell means", values.iter().copied())?;
     let y_range = padded_range(values);
     render(PLOT, SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 20))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(categories(na), y_range.clone())?;
-        let labels = data.levels_a.clone();
-        let fmt = move |v: &SegmentValue<usize>| match v {
-            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
-                labels.get(*i).cloned().unwrap_or_default()
-            }
-            SegmentValue::Last => String::new(),
-        };
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(na + 1)
-            .x_label_formatter(&fmt)
-            .y_label_formatter(&tick)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .x_desc(data.factor_a.as_str())
-            .y_desc(y_label)
-            .draw()?;
+        let mut chart = category_chart(
+            root,
+            title,
+            20,
+            data.levels_a.clone(),
+            y_range.clone(),
+            &data.factor_a,
+            y_label,
+        )?;
         for (b, row) in data.cell_means.iter().enumerate() {
             let c = colour(b);
             // Lines join consecutive cells that both exist; a missing cell breaks the line.

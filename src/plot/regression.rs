@@ -2,7 +2,8 @@
 //! prediction band (for a new observation), on a numeric x axis with units.
 
 use super::{
-    colour, draw_legend, padded_range, render, require_finite, tick, PlotError, FONT, SIZE,
+    colour, draw_legend, line_swatch, numeric_chart, padded_range, render, require_finite,
+    PlotError, SIZE,
 };
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -70,21 +71,15 @@ pub fn regression_svg(p: &RegressionPlot) -> Result<String, PlotError> {
     );
     let pct = format!("{:.0} %", 100.0 * p.level);
     render(PLOT, SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(&p.title, (FONT, 18))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x_range.clone(), y_range.clone())?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .x_desc(p.x_label.as_str())
-            .y_desc(p.y_label.as_str())
-            .draw()?;
+        let mut chart = numeric_chart(
+            root,
+            &p.title,
+            18,
+            x_range.clone(),
+            y_range.clone(),
+            &p.x_label,
+            &p.y_label,
+        )?;
         let band = |lo: fn(&BandPoint) -> f64, hi: fn(&BandPoint) -> f64| -> Vec<(f64, f64)> {
             p.band
                 .iter()
@@ -117,9 +112,7 @@ pub fn regression_svg(p: &RegressionPlot) -> Result<String, PlotError> {
                 fit_c.stroke_width(2),
             ))?
             .label("fit")
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], fit_c.stroke_width(2))
-            });
+            .legend(line_swatch(fit_c.stroke_width(2)));
         chart
             .draw_series(p.points.iter().map(|&q| Circle::new(q, 5, pt_c.filled())))?
             .label("data")

@@ -3,7 +3,8 @@
 //! obliquity, the target face drawn at zero, and each line's outcome in the legend.
 
 use super::{
-    colour, draw_legend, padded_range, render, require_finite, tick, PlotError, FONT, SIZE,
+    colour, draw_legend, line_swatch, numeric_chart, padded_range, render, require_finite, tick,
+    PlotError, SIZE,
 };
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -49,21 +50,15 @@ pub fn trajectory_svg(p: &TrajectoryPlot) -> Result<String, PlotError> {
             .chain([0.0]),
     );
     render(PLOT, SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(&p.title, (FONT, 18))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x_range.clone(), y_range.clone())?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .x_desc("distance along the target face (mm)")
-            .y_desc("nose-tip height above the face (mm)")
-            .draw()?;
+        let mut chart = numeric_chart(
+            root,
+            &p.title,
+            18,
+            x_range.clone(),
+            y_range.clone(),
+            "distance along the target face (mm)",
+            "nose-tip height above the face (mm)",
+        )?;
         let face = colour(6);
         chart
             .draw_series(std::iter::once(PathElement::new(
@@ -71,9 +66,7 @@ pub fn trajectory_svg(p: &TrajectoryPlot) -> Result<String, PlotError> {
                 face.stroke_width(2),
             )))?
             .label("target face")
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], face.stroke_width(2))
-            });
+            .legend(line_swatch(face.stroke_width(2)));
         for (i, t) in p.paths.iter().enumerate() {
             let c = colour(if i >= 6 { i + 1 } else { i });
             chart
@@ -82,9 +75,7 @@ pub fn trajectory_svg(p: &TrajectoryPlot) -> Result<String, PlotError> {
                     c.stroke_width(2),
                 ))?
                 .label(format!("{} deg: {}", tick(&t.obliquity_deg), t.outcome))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .legend(line_swatch(c.stroke_width(2)));
         }
         draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
     })
