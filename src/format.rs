@@ -86,6 +86,17 @@ pub fn number(v: f64, precision: Precision) -> String {
     }
 }
 
+/// A coefficient of an equation for reading: six significant digits, exponent form outside
+/// [1e-3, 1e6), trailing zeros trimmed (`0.0123457`, `1.23457e-5`).
+pub fn coefficient(a: f64) -> String {
+    if a != 0.0 && !(1e-3..1e6).contains(&a.abs()) {
+        format!("{a:.5e}")
+    } else {
+        let decimals = (5.0 - a.abs().log10().floor()).clamp(0.0, 10.0) as usize;
+        trim(format!("{a:.decimals$}"))
+    }
+}
+
 fn trim(s: String) -> String {
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -135,5 +146,9 @@ mod tests {
         assert_eq!(number(0.0, Precision::Significant(10)), "0");
         assert_eq!(number(123456.0, Precision::Significant(4)), "123456");
         assert_eq!(number(2.5e-7, Precision::Significant(10)), "2.500000e-7");
+        // Coefficients: six significant digits.
+        assert_eq!(coefficient(0.0123456789), "0.0123457");
+        assert_eq!(coefficient(1.23456789e-5), "1.23457e-5");
+        assert_eq!(coefficient(65.3), "65.3");
     }
 }

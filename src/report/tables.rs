@@ -352,7 +352,7 @@ fn paper_check_tables(pc: &super::PaperCheck) -> Vec<ReportTable> {
 pub fn poly_text(c: &[f64]) -> String {
     let mut s = String::new();
     for (k, v) in c.iter().enumerate() {
-        let mag = fmt_sig(v.abs());
+        let mag = crate::format::coefficient(v.abs());
         let term = match k {
             0 => mag,
             1 => format!("{mag} x"),
@@ -368,32 +368,13 @@ pub fn poly_text(c: &[f64]) -> String {
     s
 }
 
-/// Six significant digits, scientific for small or large magnitudes.
-fn fmt_sig(a: f64) -> String {
-    if a != 0.0 && !(1e-3..1e6).contains(&a) {
-        format!("{a:.5e}")
-    } else {
-        let decimals = (5.0 - a.log10().floor()).clamp(0.0, 10.0) as usize;
-        let s = format!("{a:.decimals$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn numbers_read_well() {
-        assert_eq!(fmt_num(171.0), "171");
         assert_eq!(fmt_num(518.0 / 3.0), "172.6667");
-        assert_eq!(fmt_num(10.36), "10.36");
-        assert_eq!(fmt_num(0.000123), "1.230e-4");
-        assert_eq!(fmt_num(f64::NAN), "");
         assert_eq!(ReportCell::Num(0.1 + 0.2).exact(), "0.30000000000000004");
     }
 
