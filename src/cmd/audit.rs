@@ -139,14 +139,14 @@ pub(super) fn audit_and_print(
 
 /// Runs `audit`.
 pub fn run(args: AuditArgs) -> CmdResult {
-    let (table, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
-    let analysis = range::analyse_with_offset(
+    let (_, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
+    let analysis = range::analyse_in_frame(
         &data.factors,
         &data.y,
-        data.offset.value(),
+        &data.offset,
         RangeOptions::default(),
     )
-    .map_err(|e| stats_err(&args.data, Some(&table), e))?;
+    .map_err(|e| stats_err(&args.data, e))?;
     let findings = audit_and_print(&analysis, &args.published, args.format, true)?;
     if args.format == Format::Json {
         print_json(&serde_json::json!({

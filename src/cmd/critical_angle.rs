@@ -9,20 +9,11 @@
 
 use super::simulate::{build, echo, model_err, print_record, ModelArgs};
 use super::{CliError, CmdResult, Format};
+use crate::data::binary::Link;
 use crate::model;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
-
-/// Link function of a binary-outcome fit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
-pub enum Link {
-    /// Logistic.
-    #[default]
-    Logit,
-    /// Normal CDF.
-    Probit,
-}
 
 /// `critical-angle` arguments.
 #[derive(Debug, Clone, Args)]

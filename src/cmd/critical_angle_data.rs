@@ -53,11 +53,7 @@ pub fn run(args: &super::critical_angle::CriticalAngleArgs) -> CmdResult {
         .data
         .as_deref()
         .ok_or_else(|| CliError::input("--data SHOTS.csv is required for the data source"))?;
-    let link = match args.link {
-        super::critical_angle::Link::Logit => Link::Logit,
-        super::critical_angle::Link::Probit => Link::Probit,
-    };
-    run_data(path, &args.by, link, args.format)
+    run_data(path, &args.by, args.link, args.format)
 }
 
 /// Is this outcome text a ricochet (Some(true)), another outcome (Some(false)) or no test (None)?

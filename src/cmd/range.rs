@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! ricochet range DATA.csv --response COL[,COL...] --factors A,B,C [--smaller-is-better]
-//!     [--sn larger|smaller|nominal1|nominal2] [--levels A=a1,a2] [--published FILE]
+//!     [--sn larger-the-better|smaller-the-better|nominal-i|nominal-ii] [--levels A=a1,a2] [--published FILE]
 //!     [--format table|json|csv|markdown]
 //! ```
 //! JSON: `{"response", "goal", "n", "grand_mean", "factors": [{"factor", "levels", "counts",
@@ -20,22 +20,9 @@ use super::grid::print_grid;
 use super::{print_json, CliError, CmdResult, Format};
 use crate::stats::range::{self, Goal, RangeAnalysis, RangeOptions};
 use crate::stats::sn::{self, SnKind};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
-
-/// S/N ratio kinds (command-line spelling).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SnArg {
-    /// Larger the better.
-    Larger,
-    /// Smaller the better.
-    Smaller,
-    /// Nominal the best, type I (-10 log10 s^2).
-    Nominal1,
-    /// Nominal the best, type II (10 log10 mean^2/s^2).
-    Nominal2,
-}
 
 /// `range` arguments.
 #[derive(Debug, Clone, Args)]
@@ -53,7 +40,7 @@ pub struct RangeArgs {
     pub smaller_is_better: bool,
     /// Also analyse the runs' signal-to-noise ratios.
     #[arg(long, value_enum)]
-    pub sn: Option<SnArg>,
+    pub sn: Option<SnKind>,
     /// The design's levels of a factor, e.g. nose=conical,hemispherical,ogive (repeatable).
     #[arg(long)]
     pub levels: Vec<String>,
@@ -124,30 +111,26 @@ fn print_analysis(title: &str, r: &RangeAnalysis, format: Format) {
 
 /// Runs `range`.
 pub fn run(args: RangeArgs) -> CmdResult {
-    let (table, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
+    let (_, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
     let goal = if args.smaller_is_better {
         Goal::Smaller
     } else {
         Goal::Larger
     };
-    let offset = data.offset.value();
     let analysis =
-        range::analyse_with_offset(&data.factors, &data.y, offset, RangeOptions { goal })
-            .map_err(|e| stats_err(&args.data, Some(&table), e))?;
+        range::analyse_in_frame(&data.factors, &data.y, &data.offset, RangeOptions { goal })
+            .map_err(|e| stats_err(&args.data, e))?;
     let sn_part = match args.sn {
         None => None,
-        Some(k) => {
-            let kind = match k {
-                SnArg::Larger => SnKind::LargerTheBetter,
-                SnArg::Smaller => SnKind::SmallerTheBetter,
-                SnArg::Nominal1 => SnKind::NominalTypeI,
-                SnArg::Nominal2 => SnKind::NominalTypeII,
-            };
-            let y_raw: Vec<f64> = data.y.iter().map(|&v| data.offset.restore(v)).collect();
-            let runs = sn::group_runs(&data.factors, &y_raw);
-            let ratios = sn::ratios(kind, &runs).map_err(|e| stats_err(&args.data, None, e))?;
+        Some(kind) => {
+            let mut runs = sn::group_runs(&data.factors, &data.y);
+            let ratios = sn::ratios_in_frame(kind, &runs, &data.offset)
+                .map_err(|e| stats_err(&args.data, e))?;
+            for r in &mut runs.replicates {
+                r.iter_mut().for_each(|v| *v = data.offset.restore(*v));
+            }
             let r = range::analyse(&runs.factors, &ratios, RangeOptions { goal: Goal::Larger })
-                .map_err(|e| stats_err(&args.data, None, e))?;
+                .map_err(|e| stats_err(&args.data, e))?;
             Some((kind, runs, ratios, r))
         }
     };

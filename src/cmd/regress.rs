@@ -11,9 +11,10 @@
 //! the prediction bands contain Y. Values are read from their decimal text exactly; the fit is
 //! Householder QR in double-double on centred and scaled columns.
 
-use super::anova::{decimal_column, fmt_cell, fmt_num, fmt_opt};
+use super::anova::{fmt_cell, fmt_num, fmt_opt};
 use super::grid::print_grid;
 use super::{print_json, CliError, CmdResult, Format};
+use crate::stats::factorial::decimal_column;
 use crate::stats::regress::{self, Design};
 use crate::table::{read_table, CsvOptions};
 use clap::Args;

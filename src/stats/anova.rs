@@ -23,28 +23,54 @@
 use super::dd::Dd;
 use super::factor::FactorColumn;
 use super::lenth::{self, Lenth};
-use super::qr;
+use super::lsmeans::{CellFit, Solved};
+use super::qr::{self, LeastSquares};
 use super::sum::NeumaierSum;
 use super::{f_p_value, StatsError};
 use serde::Serialize;
 use std::collections::HashMap;
 
-/// Which sums of squares to report for the terms.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+/// Which sums of squares to report for the terms. One spelling everywhere: `I`, `II`, `III`
+/// (the CLI's `--ss-type` and a study file), with `sequential`/`1`, `hierarchical`/`2` and
+/// `partial`/`3` as aliases.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 pub enum SsType {
-    /// Type I: each term adjusted for the terms before it.
+    /// Type I: each term adjusted for the terms before it (sequential).
     #[default]
+    #[value(name = "I", alias = "i", alias = "1", alias = "sequential")]
+    #[serde(rename = "I", alias = "i", alias = "1", alias = "sequential")]
     Sequential,
-    /// Type III: each term adjusted for all others (sum-to-zero coding).
+    /// Type II: each term adjusted for every term that does not contain it (hierarchical).
+    #[value(name = "II", alias = "ii", alias = "2", alias = "hierarchical")]
+    #[serde(rename = "II", alias = "ii", alias = "2", alias = "hierarchical")]
+    Hierarchical,
+    /// Type III: each term adjusted for all others, with sum-to-zero coding (partial).
+    #[value(name = "III", alias = "iii", alias = "3", alias = "partial")]
+    #[serde(rename = "III", alias = "iii", alias = "3", alias = "partial")]
     Partial,
 }
 
 impl SsType {
-    fn label(self) -> &'static str {
+    /// The label printed in tables and JSON (`ss_type`).
+    pub fn label(self) -> &'static str {
         match self {
             SsType::Sequential => "I (sequential)",
+            SsType::Hierarchical => "II (hierarchical)",
             SsType::Partial => "III (partial, sum-to-zero coding)",
         }
+    }
+}
+
+impl std::str::FromStr for SsType {
+    type Err = StatsError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        <SsType as clap::ValueEnum>::from_str(s.trim(), true).map_err(|_| {
+            StatsError::invalid(format!(
+                "'{s}' is not a type of sums of squares (I, II or III; sequential, hierarchical or partial)"
+            ))
+        })
     }
 }
 
@@ -81,6 +107,11 @@ pub struct AnovaRow {
     /// Taguchi's pure percent contribution 100 max(SS - df MSe, 0) / SST (error row: the
     /// remainder, so the column sums to 100).
     pub percent_pure: Option<f64>,
+    /// Partial eta squared SS / (SS + SSE) (null for Error and Total, or with no error df).
+    pub partial_eta_sq: Option<f64>,
+    /// Omega squared (SS - df MSe) / (SST + MSe) (null for Error and Total, or with no error
+    /// df; negative when the term explains less than the error would by chance).
+    pub omega_sq: Option<f64>,
 }
 
 /// A term moved into the error.
@@ -128,6 +159,9 @@ pub struct AnovaTable {
     pub contrasts: Vec<(String, f64)>,
     /// Grand mean of the (possibly centred) response.
     pub grand_mean: f64,
+    /// The fitted final model, for least-squares means, the optimum and comparisons.
+    #[serde(skip)]
+    pub model: CellFit,
 }
 
 /// Cell summaries: the sufficient statistics of a factorial model.
@@ -255,6 +289,12 @@ struct Term {
 }
 
 impl Term {
+    /// True when this term's factors strictly include `other`'s (A:B contains A).
+    fn contains(&self, other: &Term) -> bool {
+        self.factors.len() > other.factors.len()
+            && other.factors.iter().all(|f| self.factors.contains(f))
+    }
+
     fn df(&self, factors: &[FactorColumn]) -> usize {
         self.factors
             .iter()
@@ -270,18 +310,10 @@ struct Fitted {
     dfe: usize,
     model_ss: f64,
     contrasts: Vec<(String, f64)>,
+    solved: Solved,
 }
 
-/// Effect code of `level` for contrast column `j` of a factor with `l` levels.
-fn effect_code(level: usize, j: usize, l: usize) -> f64 {
-    if level == j {
-        1.0
-    } else if level == l - 1 {
-        -1.0
-    } else {
-        0.0
-    }
-}
+pub use super::lsmeans::effect_code;
 
 /// Columns (weighted by sqrt(count)) and names for one term.
 fn term_columns(
@@ -326,8 +358,17 @@ fn term_columns(
     (cols, names)
 }
 
-/// Squared effects per term, SSE of the cell fit, and the labelled single-df contrasts.
-type OrderedFit = (Vec<Vec<f64>>, f64, Vec<(String, f64)>);
+/// One least-squares fit of intercept + terms in a given order.
+struct OrderedFit {
+    /// Squared effects per term, in the order fitted.
+    per_term: Vec<Vec<f64>>,
+    /// SSE of the weighted cell-mean fit (lack of fit of the cell means).
+    sse_cells: f64,
+    /// The labelled single-df contrasts.
+    contrasts: Vec<(String, f64)>,
+    /// The solve.
+    ls: LeastSquares,
+}
 
 /// Fits intercept + the terms in `order`; returns the squared effects per term in that order.
 fn fit_in_order(
@@ -344,9 +385,11 @@ fn fit_in_order(
     let mut cols = vec![w.clone()];
     let mut names = vec!["(Intercept)".to_string()];
     let mut spans = Vec::new();
+    let mut owner = vec![None];
     for &t in order {
         let (c, nm) = term_columns(&terms[t], factors, cells, &w);
         spans.push((cols.len(), cols.len() + c.len()));
+        owner.extend(std::iter::repeat_n(Some(t), c.len()));
         cols.extend(c);
         names.extend(nm);
     }
@@ -357,17 +400,20 @@ fn fit_in_order(
         .map(|(&m, &wc)| wc * Dd::from_f64(m - cells.grand_mean))
         .collect();
     let ls = qr::solve(&cols, &y, &names).map_err(|e| match e {
-        StatsError::RankDeficient { term, .. } => StatsError::RankDeficient {
-            earlier: format!(
-                "the data do not separate it from the terms before it; missing runs or confounded columns ({} populated cells)",
-                cells.count.len()
+        StatsError::RankDeficient { term, .. } => {
+            let k = names.iter().position(|n| *n == term).unwrap_or(0);
+            let t = owner[k].unwrap_or(0);
+            not_estimable(&terms[t], terms, order, factors, cells)
+        }
+        StatsError::TooFewObservations { needed, .. } => StatsError::TooFewCells {
+            parameters: needed,
+            cells: cells.count.len(),
+            observations: cells.n,
+            empty: super::balance::empty_cells_text(
+                &all_model_factors(order, terms),
+                factors,
+                cells,
             ),
-            term,
-        },
-        StatsError::TooFewObservations { needed, found, .. } => StatsError::TooFewObservations {
-            what: "this model (one populated level combination per parameter)".into(),
-            needed,
-            found,
         },
         other => other,
     })?;
@@ -381,7 +427,107 @@ fn fit_in_order(
             contrasts.push((name.clone(), e.to_f64()));
         }
     }
-    Ok((per_term, ls.sse.to_f64(), contrasts))
+    Ok(OrderedFit {
+        per_term,
+        sse_cells: ls.sse.to_f64(),
+        contrasts,
+        ls,
+    })
+}
+
+/// The factors of the terms in `order`, ascending.
+fn all_model_factors(order: &[usize], terms: &[Term]) -> Vec<usize> {
+    let mut fs: Vec<usize> = order
+        .iter()
+        .flat_map(|&t| terms[t].factors.iter().copied())
+        .collect();
+    fs.sort_unstable();
+    fs.dedup();
+    fs
+}
+
+/// The error for a term the data cannot separate from the terms before it, naming the empty
+/// level combinations of an interaction.
+fn not_estimable(
+    term: &Term,
+    terms: &[Term],
+    order: &[usize],
+    factors: &[FactorColumn],
+    cells: &Cells,
+) -> StatsError {
+    let empty = if term.factors.len() > 1 {
+        super::balance::empty_cells_text(&term.factors, factors, cells)
+    } else {
+        String::new()
+    };
+    let before: Vec<&str> = order
+        .iter()
+        .take_while(|&&t| terms[t].name != term.name)
+        .map(|&t| terms[t].name.as_str())
+        .collect();
+    StatsError::NotEstimable {
+        term: term.name.clone(),
+        why: if empty.is_empty() {
+            format!(
+                "the data do not separate it from the terms before it ({}); missing runs or confounded columns ({} populated cells)",
+                if before.is_empty() { "the mean".to_string() } else { before.join(", ") },
+                cells.count.len()
+            )
+        } else {
+            format!(
+                "its level combinations are not all observed{empty}; drop the interaction or pool it"
+            )
+        },
+    }
+}
+
+/// Sum of within-cell sums of squares.
+fn within_ss(cells: &Cells) -> f64 {
+    let mut s = NeumaierSum::new();
+    for &w in &cells.within {
+        s.add(w);
+    }
+    s.total()
+}
+
+/// The closed form of a model with one main effect: level means, their weighted SS about the
+/// grand mean, and the error SS as the total minus that (no design matrix).
+fn fit_one_way(f: usize, factors: &[FactorColumn], cells: &Cells) -> Fitted {
+    let l = factors[f].n_levels();
+    let mut sums = vec![NeumaierSum::new(); l];
+    let mut counts = vec![0usize; l];
+    for ((lv, &k), &m) in cells.levels.iter().zip(&cells.count).zip(&cells.mean) {
+        sums[lv[f]].add(k as f64 * (m - cells.grand_mean));
+        counts[lv[f]] += k;
+    }
+    let means: Vec<f64> = sums
+        .iter()
+        .zip(&counts)
+        .map(|(s, &k)| s.total() / k as f64)
+        .collect();
+    let mut ss = NeumaierSum::new();
+    for (&m, &k) in means.iter().zip(&counts) {
+        ss.add(k as f64 * m * m);
+    }
+    // Error: within the level groups = within cells + the cells' spread about their level mean.
+    let mut sse = NeumaierSum::new();
+    sse.add(within_ss(cells));
+    for ((lv, &k), &m) in cells.levels.iter().zip(&cells.count).zip(&cells.mean) {
+        let d = m - cells.grand_mean - means[lv[f]];
+        sse.add(k as f64 * d * d);
+    }
+    Fitted {
+        term_ss: vec![ss.total()],
+        sse: sse.total(),
+        dfe: cells.n - l,
+        model_ss: ss.total(),
+        contrasts: Vec::new(),
+        solved: Solved::OneWay {
+            factor: f,
+            means,
+            counts,
+        },
+    }
 }
 
 fn fit_terms(
@@ -391,34 +537,41 @@ fn fit_terms(
     cells: &Cells,
     ss_type: SsType,
 ) -> Result<Fitted, StatsError> {
-    let (seq, sse_cells, contrasts) = fit_in_order(active, terms, factors, cells)?;
-    let within: f64 = {
-        let mut s = NeumaierSum::new();
-        for &w in &cells.within {
-            s.add(w);
+    if let [t] = active {
+        // One main effect with error df: closed form (memory in rows plus levels).
+        if terms[*t].factors.len() == 1 && cells.n > factors[terms[*t].factors[0]].n_levels() {
+            return Ok(fit_one_way(terms[*t].factors[0], factors, cells));
         }
-        s.total()
-    };
-    let seq_ss: Vec<f64> = seq.iter().map(|v| v.iter().sum()).collect();
+    }
+    let fit = fit_in_order(active, terms, factors, cells)?;
+    let within = within_ss(cells);
+    let seq_ss: Vec<f64> = fit.per_term.iter().map(|v| v.iter().sum()).collect();
     let mut model = NeumaierSum::new();
-    for v in &seq {
+    for v in &fit.per_term {
         for &x in v {
             model.add(x);
         }
     }
     let term_ss = match ss_type {
         SsType::Sequential => seq_ss,
-        SsType::Partial => {
+        SsType::Partial | SsType::Hierarchical => {
             let mut out = Vec::with_capacity(active.len());
             for (i, &t) in active.iter().enumerate() {
-                let mut order: Vec<usize> = active.iter().copied().filter(|&u| u != t).collect();
-                order.push(t);
-                if i + 1 == active.len() {
-                    out.push(seq[i].iter().sum());
+                // Type III adjusts for every other term; type II only for the terms that do
+                // not contain this one (its higher-order relatives are left out).
+                let mut order: Vec<usize> = active
+                    .iter()
+                    .copied()
+                    .filter(|&u| u != t)
+                    .filter(|&u| ss_type == SsType::Partial || !terms[u].contains(&terms[t]))
+                    .collect();
+                if order.len() + 1 == active.len() && i + 1 == active.len() {
+                    out.push(seq_ss[i]);
                     continue;
                 }
-                let (ss, _, _) = fit_in_order(&order, terms, factors, cells)?;
-                out.push(ss.last().map(|v| v.iter().sum()).unwrap_or(0.0));
+                order.push(t);
+                let refit = fit_in_order(&order, terms, factors, cells)?;
+                out.push(refit.per_term.last().map(|v| v.iter().sum()).unwrap_or(0.0));
             }
             out
         }
@@ -426,10 +579,11 @@ fn fit_terms(
     let p = 1 + active.iter().map(|&t| terms[t].df(factors)).sum::<usize>();
     Ok(Fitted {
         term_ss,
-        sse: within + sse_cells,
+        sse: within + fit.sse_cells,
         dfe: cells.n - p,
         model_ss: model.total(),
-        contrasts,
+        contrasts: fit.contrasts,
+        solved: Solved::Qr(fit.ls),
     })
 }
 
@@ -473,10 +627,25 @@ fn build_terms(
             )));
         }
         let idx: Vec<usize> = inter.iter().map(|n| index(n)).collect::<Result<_, _>>()?;
-        terms.push(Term {
-            name: inter.join(":"),
-            factors: idx,
-        });
+        let name = inter.join(":");
+        for (k, &f) in idx.iter().enumerate() {
+            if idx[..k].contains(&f) {
+                return Err(StatsError::invalid(format!(
+                    "interaction '{name}' names factor '{}' twice: an interaction is between different factors",
+                    factors[f].name
+                )));
+            }
+        }
+        if let Some(t) = terms
+            .iter()
+            .find(|t| t.factors.len() == idx.len() && t.factors.iter().all(|f| idx.contains(f)))
+        {
+            return Err(StatsError::invalid(format!(
+                "interaction '{name}' is the same term as '{}': name each interaction once",
+                t.name
+            )));
+        }
+        terms.push(Term { name, factors: idx });
     }
     Ok(terms)
 }
@@ -490,7 +659,39 @@ pub fn analyse(
     let terms = build_terms(factors, &options.interactions)?;
     let cells = cells(factors, y)?;
     let mut active: Vec<usize> = (0..terms.len()).collect();
-    let mut pooling: Vec<PooledTerm> = Vec::new();
+    let mut pooling = pool_named(&terms, factors, &cells, &mut active, options)?;
+    let mut fitted = fit_terms(&active, &terms, factors, &cells, options.ss_type)?;
+    if options.pool_auto {
+        fitted = pool_automatic(
+            &terms,
+            factors,
+            &cells,
+            &mut active,
+            &mut pooling,
+            fitted,
+            options,
+        )?;
+    }
+    Ok(assemble(
+        &terms,
+        factors,
+        &cells,
+        &active,
+        fitted,
+        pooling,
+        options.ss_type,
+    ))
+}
+
+/// Pools the terms named in the options (their SS as in the full model) and removes them from
+/// `active`.
+fn pool_named(
+    terms: &[Term],
+    factors: &[FactorColumn],
+    cells: &Cells,
+    active: &mut Vec<usize>,
+    options: &AnovaOptions,
+) -> Result<Vec<PooledTerm>, StatsError> {
     let known = || {
         terms
             .iter()
@@ -511,88 +712,87 @@ pub fn analyse(
                 })?;
         named.push(t);
     }
-    if !named.is_empty() {
-        let before = fit_terms(&active, &terms, factors, &cells, options.ss_type)?;
-        for &t in &named {
-            if let Some(pos) = active.iter().position(|&a| a == t) {
-                let df = terms[t].df(factors);
-                pooling.push(PooledTerm {
-                    source: terms[t].name.clone(),
-                    df,
-                    ss: before.term_ss[pos],
-                    ms: before.term_ss[pos] / df as f64,
-                    reason: "pooled by name".into(),
-                });
-            }
-        }
-        active.retain(|t| !named.contains(t));
+    let mut pooling = Vec::new();
+    if named.is_empty() {
+        return Ok(pooling);
     }
-    let mut fitted = fit_terms(&active, &terms, factors, &cells, options.ss_type)?;
-    if options.pool_auto {
-        let total_df: usize = terms.iter().map(|t| t.df(factors)).sum();
-        loop {
-            let pooled_df: usize = pooling.iter().map(|p| p.df).sum();
-            let mse = if fitted.dfe > 0 {
-                Some(fitted.sse / fitted.dfe as f64)
-            } else {
-                None
-            };
-            let candidate = active
-                .iter()
-                .enumerate()
-                .map(|(pos, &t)| (pos, t, fitted.term_ss[pos] / terms[t].df(factors) as f64))
-                .min_by(|a, b| a.2.total_cmp(&b.2));
-            let Some((pos, t, ms)) = candidate else { break };
+    let before = fit_terms(active, terms, factors, cells, options.ss_type)?;
+    for &t in &named {
+        if let Some(pos) = active.iter().position(|&a| a == t) {
             let df = terms[t].df(factors);
-            if 2 * (pooled_df + df) > total_df {
-                break;
-            }
-            let reason = match mse {
-                Some(e) if ms < e => {
-                    format!("automatic: mean square {ms:.6} below the error mean square {e:.6}")
-                }
-                Some(_) => break,
-                None => "automatic: no error degrees of freedom, pooled the smallest mean square"
-                    .to_string(),
-            };
             pooling.push(PooledTerm {
                 source: terms[t].name.clone(),
                 df,
-                ss: fitted.term_ss[pos],
-                ms,
-                reason,
+                ss: before.term_ss[pos],
+                ms: before.term_ss[pos] / df as f64,
+                reason: "pooled by name".into(),
             });
-            active.remove(pos);
-            fitted = fit_terms(&active, &terms, factors, &cells, options.ss_type)?;
         }
     }
-    Ok(assemble(
-        &terms,
-        factors,
-        &cells,
-        &active,
-        fitted,
-        pooling,
-        options.ss_type,
-    ))
+    active.retain(|t| !named.contains(t));
+    Ok(pooling)
 }
 
-fn assemble(
+/// The automatic pooling rule (module docs), one term at a time; returns the final fit.
+fn pool_automatic(
     terms: &[Term],
     factors: &[FactorColumn],
     cells: &Cells,
+    active: &mut Vec<usize>,
+    pooling: &mut Vec<PooledTerm>,
+    mut fitted: Fitted,
+    options: &AnovaOptions,
+) -> Result<Fitted, StatsError> {
+    let total_df: usize = terms.iter().map(|t| t.df(factors)).sum();
+    loop {
+        let pooled_df: usize = pooling.iter().map(|p| p.df).sum();
+        let mse = if fitted.dfe > 0 {
+            Some(fitted.sse / fitted.dfe as f64)
+        } else {
+            None
+        };
+        let candidate = active
+            .iter()
+            .enumerate()
+            .map(|(pos, &t)| (pos, t, fitted.term_ss[pos] / terms[t].df(factors) as f64))
+            .min_by(|a, b| a.2.total_cmp(&b.2));
+        let Some((pos, t, ms)) = candidate else { break };
+        let df = terms[t].df(factors);
+        if 2 * (pooled_df + df) > total_df {
+            break;
+        }
+        let reason = match mse {
+            Some(e) if ms < e => {
+                format!("automatic: mean square {ms:.6} below the error mean square {e:.6}")
+            }
+            Some(_) => break,
+            None => "automatic: no error degrees of freedom, pooled the smallest mean square"
+                .to_string(),
+        };
+        pooling.push(PooledTerm {
+            source: terms[t].name.clone(),
+            df,
+            ss: fitted.term_ss[pos],
+            ms,
+            reason,
+        });
+        active.remove(pos);
+        fitted = fit_terms(active, terms, factors, cells, options.ss_type)?;
+    }
+    Ok(fitted)
+}
+
+/// One row per active term: SS, MS, F, p, the percent contributions and the effect sizes;
+/// returns the rows and the SS the pure contributions leave with the error.
+fn term_rows(
+    terms: &[Term],
+    factors: &[FactorColumn],
+    sst: f64,
     active: &[usize],
-    fitted: Fitted,
-    pooling: Vec<PooledTerm>,
-    ss_type: SsType,
-) -> AnovaTable {
-    let sst = cells.sst;
+    fitted: &Fitted,
+    mse: Option<f64>,
+) -> (Vec<AnovaRow>, f64) {
     let dfe = fitted.dfe;
-    let mse = if dfe > 0 {
-        Some(fitted.sse / dfe as f64)
-    } else {
-        None
-    };
     let mut rows = Vec::new();
     // Taguchi's pure sum of squares, SS - df MSe, is clamped at 0; what a term cannot give up
     // (its whole SS when SS < df MSe) stays with the error, so that no pure contribution is
@@ -615,8 +815,30 @@ fn assemble(
             p: f.map(|f| f_p_value(f, df as f64, dfe as f64)),
             percent: 100.0 * ss / sst,
             percent_pure: mse.map(|e| 100.0 * (ss - df as f64 * e).max(0.0) / sst),
+            partial_eta_sq: (dfe > 0).then(|| ss / (ss + fitted.sse)),
+            omega_sq: mse.map(|e| (ss - df as f64 * e) / (sst + e)),
         });
     }
+    (rows, moved_to_error)
+}
+
+fn assemble(
+    terms: &[Term],
+    factors: &[FactorColumn],
+    cells: &Cells,
+    active: &[usize],
+    fitted: Fitted,
+    pooling: Vec<PooledTerm>,
+    ss_type: SsType,
+) -> AnovaTable {
+    let sst = cells.sst;
+    let dfe = fitted.dfe;
+    let mse = if dfe > 0 {
+        Some(fitted.sse / dfe as f64)
+    } else {
+        None
+    };
+    let (mut rows, moved_to_error) = term_rows(terms, factors, sst, active, &fitted, mse);
     rows.push(AnovaRow {
         source: "Error".into(),
         df: dfe,
@@ -626,6 +848,8 @@ fn assemble(
         p: None,
         percent: 100.0 * fitted.sse / sst,
         percent_pure: mse.map(|_| 100.0 * (fitted.sse + moved_to_error) / sst),
+        partial_eta_sq: None,
+        omega_sq: None,
     });
     rows.push(AnovaRow {
         source: "Total".into(),
@@ -636,6 +860,8 @@ fn assemble(
         p: None,
         percent: 100.0,
         percent_pure: None,
+        partial_eta_sq: None,
+        omega_sq: None,
     });
     let mut notes = Vec::new();
     let saturated = dfe == 0;
@@ -647,13 +873,26 @@ fn assemble(
     } else {
         None
     };
-    let balanced = cells.count.iter().all(|&k| k == cells.count[0]);
-    if !balanced && ss_type == SsType::Sequential && active.len() > 1 {
-        notes.push(
-            "unbalanced data: sequential (type I) sums of squares depend on the order of the terms"
-                .into(),
-        );
-    }
+    notes.extend(super::balance::notes(
+        factors,
+        cells,
+        &terms
+            .iter()
+            .map(|t| (t.name.clone(), t.factors.clone()))
+            .collect::<Vec<_>>(),
+        active,
+        ss_type,
+    ));
+    let model = CellFit {
+        factor_names: factors.iter().map(|f| f.name.clone()).collect(),
+        factor_levels: factors.iter().map(|f| f.levels.clone()).collect(),
+        terms: active.iter().map(|&t| terms[t].factors.clone()).collect(),
+        term_names: active.iter().map(|&t| terms[t].name.clone()).collect(),
+        centre: cells.grand_mean,
+        mse: mse.unwrap_or(f64::NAN),
+        dfe,
+        solved: fitted.solved,
+    };
     AnovaTable {
         rows,
         r_squared: fitted.model_ss / (fitted.model_ss + fitted.sse),
@@ -668,6 +907,7 @@ fn assemble(
         lenth,
         contrasts: fitted.contrasts,
         grand_mean: cells.grand_mean,
+        model,
     }
 }
 
@@ -845,11 +1085,16 @@ mod tests {
             interactions: vec![vec!["nose".into(), "material".into()]],
             ..Default::default()
         };
+        // 9 runs cannot carry 1 + 2 + 2 + 2 + 4 = 11 parameters: the message counts cells.
         let e = analyse(&f, &y, &opts).unwrap_err();
         assert!(
             matches!(
                 e,
-                StatsError::RankDeficient { .. } | StatsError::TooFewObservations { .. }
+                StatsError::TooFewCells {
+                    parameters: 11,
+                    cells: 9,
+                    ..
+                }
             ),
             "{e}"
         );

@@ -102,7 +102,15 @@ impl Decimal {
             let p = POW10[self.exponent.unsigned_abs() as usize];
             return if self.exponent >= 0 { m * p } else { m / p };
         }
-        self.to_dd().to_f64()
+        let v = self.to_dd().to_f64();
+        if self.mantissa != 0 && !(v.is_normal()) {
+            // Beyond double-double's reach (|exponent| near 300): Rust's correctly rounded
+            // parser of the same decimal.
+            return format!("{}e{}", self.mantissa, self.exponent)
+                .parse()
+                .unwrap_or(v);
+        }
+        v
     }
 
     /// `self - other` as f64, computed in integer arithmetic at a common exponent when it fits
@@ -122,7 +130,13 @@ impl Decimal {
                 .to_f64();
             }
         }
-        (self.to_dd() - other.to_dd()).to_f64()
+        let r = (self.to_dd() - other.to_dd()).to_f64();
+        if r.is_finite() && (r == 0.0) == (self == other) {
+            return r;
+        }
+        // Exponents beyond double-double's range: the values differ by many orders of
+        // magnitude, so the difference of the correctly rounded values is as good.
+        self.to_f64() - other.to_f64()
     }
 }
 
@@ -204,6 +218,11 @@ impl Offset {
     /// An offset whose reference is `d`.
     pub fn at(d: Decimal) -> Offset {
         Offset { reference: Some(d) }
+    }
+
+    /// The reference value in double-double (exact for up to 31 digits; 0 before any value).
+    pub fn to_dd(&self) -> Dd {
+        self.reference.map(Decimal::to_dd).unwrap_or(Dd::ZERO)
     }
 
     /// The reference value as f64 (0 before any value).

@@ -3,6 +3,9 @@
 //! Level order: ascending by value when every label parses as a number (so 800, 900, 1000 sort
 //! as numbers), otherwise the order in which labels are first seen in the data. A design may fix
 //! the levels instead ([`FactorColumn::with_levels`]); then a label outside the list is an error.
+//!
+//! Labels that are the same number (`1`, `1.0`, `1e0`) are one level, named as first written:
+//! the `_noted` constructors say which spellings were merged.
 
 use super::StatsError;
 use std::collections::HashMap;
@@ -48,8 +51,18 @@ impl<'a> Coder<'a> {
 }
 
 impl FactorColumn {
-    /// Codes labels in the documented order (numeric ascending, else first seen).
+    /// Codes labels in the documented order (numeric ascending, else first seen); labels that
+    /// are the same number are one level.
     pub fn from_labels<'a>(name: &str, labels: impl IntoIterator<Item = &'a str>) -> FactorColumn {
+        Self::from_labels_noted(name, labels).0
+    }
+
+    /// As [`FactorColumn::from_labels`], with one note per level that was written in more than
+    /// one way (`'1' and '1.0' are the same number: one level '1'`).
+    pub fn from_labels_noted<'a>(
+        name: &str,
+        labels: impl IntoIterator<Item = &'a str>,
+    ) -> (FactorColumn, Vec<String>) {
         let mut coder = Coder {
             labels: Vec::new(),
             map: HashMap::new(),
@@ -61,8 +74,48 @@ impl FactorColumn {
             levels,
             codes,
         };
-        col.sort_numeric_levels();
-        col
+        let notes = col.sort_numeric_levels();
+        (col, notes)
+    }
+
+    /// As [`FactorColumn::with_levels`], where a label that is not written as a listed level
+    /// but is the same number as one (`1.0` for `1`) counts as that level, with a note.
+    pub fn with_levels_noted<'a>(
+        name: &str,
+        labels: impl IntoIterator<Item = &'a str>,
+        levels: &[String],
+    ) -> Result<(FactorColumn, Vec<String>), StatsError> {
+        let numbers: Vec<Option<f64>> = levels.iter().map(|l| number(l)).collect();
+        let mut merged: Vec<(usize, String)> = Vec::new();
+        let mapped: Vec<String> = labels
+            .into_iter()
+            .map(|s| {
+                let s = s.trim();
+                if levels.iter().any(|l| l == s) {
+                    return s.to_string();
+                }
+                match number(s).and_then(|v| numbers.iter().position(|n| *n == Some(v))) {
+                    Some(i) => {
+                        if !merged.iter().any(|(k, t)| *k == i && t == s) {
+                            merged.push((i, s.to_string()));
+                        }
+                        levels[i].clone()
+                    }
+                    None => s.to_string(),
+                }
+            })
+            .collect();
+        let col = Self::with_levels(name, mapped.iter().map(String::as_str), levels)?;
+        let notes = merged
+            .iter()
+            .map(|(i, s)| {
+                format!(
+                    "factor '{name}': '{s}' is the same number as the design's level '{}': read as that level",
+                    levels[*i]
+                )
+            })
+            .collect();
+        Ok((col, notes))
     }
 
     /// Codes labels against a fixed list of levels (in that order); a label not in the list is
@@ -133,24 +186,58 @@ impl FactorColumn {
         }
     }
 
-    fn sort_numeric_levels(&mut self) {
-        let values: Option<Vec<f64>> = self
-            .levels
-            .iter()
-            .map(|l| l.parse::<f64>().ok().filter(|v| v.is_finite()))
-            .collect();
-        let Some(values) = values else { return };
+    /// Sorts numeric levels ascending and merges labels of the same value; returns one note per
+    /// merged level.
+    fn sort_numeric_levels(&mut self) -> Vec<String> {
+        let values: Option<Vec<f64>> = self.levels.iter().map(|l| number(l)).collect();
+        let Some(values) = values else {
+            return Vec::new();
+        };
         let mut order: Vec<usize> = (0..self.levels.len()).collect();
+        // Stable: among equal values the first-seen spelling comes first and names the level.
         order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
         let mut new_code = vec![0; order.len()];
-        for (new, &old) in order.iter().enumerate() {
-            new_code[old] = new;
+        let mut levels: Vec<String> = Vec::new();
+        let mut spellings: Vec<Vec<String>> = Vec::new();
+        let mut last: Option<f64> = None;
+        for &old in &order {
+            if last != Some(values[old]) {
+                levels.push(self.levels[old].clone());
+                spellings.push(Vec::new());
+                last = Some(values[old]);
+            }
+            new_code[old] = levels.len() - 1;
+            if let Some(s) = spellings.last_mut() {
+                s.push(self.levels[old].clone());
+            }
         }
-        self.levels = order.iter().map(|&o| self.levels[o].clone()).collect();
         for c in &mut self.codes {
             *c = new_code[*c];
         }
+        self.levels = levels;
+        spellings
+            .iter()
+            .zip(&self.levels)
+            .filter(|(s, _)| s.len() > 1)
+            .map(|(s, l)| {
+                let quoted: Vec<String> = s.iter().map(|x| format!("'{x}'")).collect();
+                format!(
+                    "factor '{}': {} are the same number: one level '{l}'",
+                    self.name,
+                    quoted.join(" and ")
+                )
+            })
+            .collect()
     }
+}
+
+/// A label's value when it is a finite number (`-0` is read as 0).
+fn number(label: &str) -> Option<f64> {
+    label
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .map(|v| if v == 0.0 { 0.0 } else { v })
 }
 
 #[cfg(test)]
@@ -169,6 +256,24 @@ mod tests {
         let f = FactorColumn::from_labels("v", ["900", "1000", "800", "900"]);
         assert_eq!(f.levels, vec!["800", "900", "1000"]);
         assert_eq!(f.codes, vec![1, 2, 0, 1]);
+    }
+
+    #[test]
+    fn same_number_labels_are_one_level() {
+        let (f, notes) = FactorColumn::from_labels_noted("v", ["900", "1000", "900.0", "1e3"]);
+        assert_eq!(f.levels, vec!["900", "1000"]);
+        assert_eq!(f.codes, vec![0, 1, 0, 1]);
+        assert_eq!(
+            notes,
+            vec![
+                "factor 'v': '900' and '900.0' are the same number: one level '900'",
+                "factor 'v': '1000' and '1e3' are the same number: one level '1000'"
+            ]
+        );
+        let lv = vec!["1".to_string(), "2".to_string()];
+        let (g, notes) = FactorColumn::with_levels_noted("a", ["1.0", "2", "1"], &lv).unwrap();
+        assert_eq!(g.codes, vec![0, 1, 0]);
+        assert_eq!(notes.len(), 1);
     }
 
     #[test]

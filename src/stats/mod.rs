@@ -1,7 +1,7 @@
 //! Statistics: range (K/R) analysis, ANOVA with pooling, signal-to-noise ratios, optimum
 //! prediction and regression, with the numerical care the NIST StRD sets demand.
 //!
-//! This module owns the numbers; it does not read files (the CLI layer in `cmd/` does, through
+//! This module owns the numbers; it reads files only through [`factorial`] (on top of
 //! `crate::table`) and does not format reports.
 //!
 //! # API, in memory (no file needed)
@@ -17,7 +17,9 @@
 //!   interactions, balanced or not, missing runs) with sequential (type I) or partial (type III)
 //!   sums of squares, pooling by name or by rule, F and p, percent contribution, Lenth's PSE for
 //!   saturated designs.
-//! - [`optimum::predict`] for the additive-model prediction at the best levels.
+//! - [`factorial::read`] reads factor and response columns from a file exactly (the one reader
+//!   of the CLI and studies); [`anova_run::run`] then gives the table, [`lsmeans`], the optimum
+//!   from the least-squares fit, [`comparisons`] (Tukey, Bonferroni) and [`diagnostics`].
 //! - [`strd`] parses NIST StRD files and scores results by log relative error.
 //!
 //! # Numerics
@@ -28,18 +30,24 @@
 //!   model), so 10^7 rows cost one pass plus a QR with one row per populated cell.
 
 pub mod anova;
+pub mod anova_run;
 pub mod audit;
+pub mod balance;
+pub mod comparisons;
 pub mod dd;
 pub mod decimal;
+pub mod diagnostics;
 pub mod factor;
+pub mod factorial;
 pub mod lenth;
-pub mod optimum;
+pub mod lsmeans;
 pub mod qr;
 pub mod range;
 pub mod regress;
 pub mod sn;
 pub mod strd;
 pub mod sum;
+pub mod tukey;
 
 /// Errors from the statistics engine. Messages name the factor, level, term or run concerned;
 /// the CLI adds the file and line.
@@ -53,6 +61,29 @@ pub enum StatsError {
         /// The columns before it.
         earlier: String,
     },
+    /// A model term the data cannot estimate (its columns depend on the terms before it).
+    #[error("term '{term}' cannot be estimated: {why}")]
+    NotEstimable {
+        /// The term.
+        term: String,
+        /// Why, in the data's words (the empty level combinations, or what it is confounded with).
+        why: String,
+    },
+    /// More model parameters than populated level combinations.
+    #[error("the model has {parameters} parameters but the {observations} observations fill only {cells} distinct level combinations (cells){empty}; drop an interaction or pool terms")]
+    TooFewCells {
+        /// Parameters of the model (intercept included).
+        parameters: usize,
+        /// Populated cells.
+        cells: usize,
+        /// Observations.
+        observations: usize,
+        /// The empty combinations, in words (may be empty).
+        empty: String,
+    },
+    /// A response that does not vary, where a fit needs variation.
+    #[error("{0}")]
+    Constant(String),
     /// Fewer observations than a computation needs.
     #[error("{what} needs at least {needed} observations, found {found}")]
     TooFewObservations {

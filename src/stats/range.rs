@@ -6,6 +6,8 @@
 //! its levels). With unequal level counts the range of sums mixes effect and count, so the rank
 //! uses the range of means.
 
+use super::dd::Dd;
+use super::decimal::Offset;
 use super::factor::FactorColumn;
 use super::sum::NeumaierSum;
 use super::StatsError;
@@ -72,6 +74,27 @@ pub fn analyse_with_offset(
     offset: f64,
     options: RangeOptions,
 ) -> Result<RangeAnalysis, StatsError> {
+    analyse_dd(factors, y, Dd::from_f64(offset), options)
+}
+
+/// Range analysis of responses centred on an exact reference (the factorial reader's frame):
+/// ranges are differences of centred sums and means, taken before the offset is added back (in
+/// double-double), so no digit of the spread is lost to a large offset.
+pub fn analyse_in_frame(
+    factors: &[FactorColumn],
+    y: &[f64],
+    offset: &Offset,
+    options: RangeOptions,
+) -> Result<RangeAnalysis, StatsError> {
+    analyse_dd(factors, y, offset.to_dd(), options)
+}
+
+fn analyse_dd(
+    factors: &[FactorColumn],
+    y: &[f64],
+    offset: Dd,
+    options: RangeOptions,
+) -> Result<RangeAnalysis, StatsError> {
     let n = y.len();
     if n == 0 {
         return Err(StatsError::TooFewObservations {
@@ -100,14 +123,39 @@ pub fn analyse_with_offset(
             .zip(&counts)
             .map(|(s, &k)| s.total() / k as f64)
             .collect();
-        let sums: Vec<f64> = acc
+        // Sums restored in double-double: sum_i = centred_i + k_i offset, exact to ~32 digits,
+        // and their range taken there before rounding.
+        let sums_dd: Vec<Dd> = acc
             .iter()
             .zip(&counts)
-            .map(|(s, &k)| s.total() + offset * k as f64)
+            .map(|(s, &k)| Dd::from_f64(s.total()) + offset * Dd::from_f64(k as f64))
             .collect();
-        let means: Vec<f64> = centred_means.iter().map(|m| m + offset).collect();
+        let sums: Vec<f64> = sums_dd.iter().map(|s| s.to_f64()).collect();
+        let means: Vec<f64> = centred_means
+            .iter()
+            .map(|&m| (Dd::from_f64(m) + offset).to_f64())
+            .collect();
         let (lo, hi) = min_max(&centred_means);
-        let (slo, shi) = min_max(&sums);
+        let range_sums = {
+            let lo = sums_dd
+                .iter()
+                .copied()
+                .fold(None, |a: Option<Dd>, s| match a {
+                    Some(a) if (a - s).hi <= 0.0 => Some(a),
+                    _ => Some(s),
+                });
+            let hi = sums_dd
+                .iter()
+                .copied()
+                .fold(None, |a: Option<Dd>, s| match a {
+                    Some(a) if (a - s).hi >= 0.0 => Some(a),
+                    _ => Some(s),
+                });
+            match (lo, hi) {
+                (Some(l), Some(h)) => (h - l).to_f64(),
+                _ => f64::NAN,
+            }
+        };
         let best = match options.goal {
             Goal::Larger => argbest(&centred_means, |a, b| a > b),
             Goal::Smaller => argbest(&centred_means, |a, b| a < b),
@@ -119,7 +167,7 @@ pub fn analyse_with_offset(
             sums,
             means,
             range_means: hi - lo,
-            range_sums: shi - slo,
+            range_sums,
             rank: 0,
             best_level: f.levels[best].clone(),
         });
@@ -135,7 +183,7 @@ pub fn analyse_with_offset(
     }
     Ok(RangeAnalysis {
         factors: out,
-        grand_mean: g.total() / n as f64 + offset,
+        grand_mean: (Dd::from_f64(g.total() / n as f64) + offset).to_f64(),
         n,
         goal: options.goal,
     })
@@ -208,6 +256,28 @@ mod tests {
         )
         .unwrap();
         assert_eq!(s.factors[2].best_level, "2");
+    }
+
+    #[test]
+    fn ranges_are_taken_in_the_offset_frame() {
+        // Responses 1000000000.1234567 + d for d = 0, 1e-7, 2e-7, 3e-7 with factor levels
+        // a, a, b, b (counts 2 and 2): sums 2000000000.2469134 + 1e-7 and + 5e-7, so the range
+        // of sums is 4e-7 exactly, the range of means 2e-7. Differencing the restored sums in
+        // f64 (spacing 2.4e-7 at 2e9) would give a multiple of 2.4e-7.
+        let off = Offset::at(crate::stats::decimal::Decimal::parse("1000000000.1234567").unwrap());
+        let f = FactorColumn::from_labels("A", ["a", "a", "b", "b"]);
+        let y = [0.0, 1e-7, 2e-7, 3e-7];
+        let r = analyse_in_frame(&[f], &y, &off, RangeOptions::default()).unwrap();
+        assert!(
+            (r.factors[0].range_sums - 4e-7).abs() < 1e-20,
+            "{}",
+            r.factors[0].range_sums
+        );
+        assert!((r.factors[0].range_means - 2e-7).abs() < 1e-20);
+        assert_eq!(
+            r.factors[0].means[0],
+            "1000000000.12345675".parse::<f64>().unwrap()
+        );
     }
 
     #[test]

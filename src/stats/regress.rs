@@ -177,8 +177,56 @@ fn mean_dd(v: &[Dd]) -> Dd {
 
 /// Fits a design to double-double responses (the exact-input path).
 pub fn fit(design: &Design, y: &[Dd], intercept: bool) -> Result<Fit, StatsError> {
+    fit_weighted(design, y, intercept, None)
+}
+
+/// Weighted least squares: minimises `sum w_i (y_i - x_i'b)^2` for positive weights (rows of
+/// the design and y scaled by sqrt(w) before the QR). R^2 is about the weighted mean, the
+/// residuals are `y - fit` (unweighted), the leverages those of the weighted hat matrix and
+/// intervals at new points are for a new observation of weight 1 (as statsmodels' WLS).
+pub fn fit_weighted(
+    design: &Design,
+    y: &[Dd],
+    intercept: bool,
+    weights: Option<&[Dd]>,
+) -> Result<Fit, StatsError> {
     let n = y.len();
-    let (names, columns, basis, x_range) = build(design, n, intercept)?;
+    let (names, mut columns, basis, x_range) = build(design, n, intercept)?;
+    if let Some(w) = weights {
+        if w.len() != n {
+            return Err(StatsError::invalid(format!(
+                "{} weights for {n} observations",
+                w.len()
+            )));
+        }
+        if let Some(i) = w.iter().position(|v| !(v.hi > 0.0 && v.hi.is_finite())) {
+            return Err(StatsError::invalid(format!(
+                "weight {} of observation {} is not a positive number",
+                w[i].to_f64(),
+                i + 1
+            )));
+        }
+    }
+    if intercept && n > 0 && y.iter().all(|v| *v == y[0]) {
+        return Err(StatsError::Constant(format!(
+            "the response is constant (every value is {}): a regression has nothing to explain",
+            y[0].to_f64()
+        )));
+    }
+    let sqrt_w: Option<Vec<Dd>> = weights.map(|w| w.iter().map(|v| v.sqrt()).collect());
+    let y_owned: Vec<Dd>;
+    let y = match &sqrt_w {
+        Some(sw) => {
+            for c in columns.iter_mut() {
+                for (v, s) in c.iter_mut().zip(sw) {
+                    *v *= *s;
+                }
+            }
+            y_owned = y.iter().zip(sw).map(|(v, s)| *v * *s).collect();
+            &y_owned[..]
+        }
+        None => y,
+    };
     let ls = qr::solve(&columns, y, &names)?;
     let p = ls.p;
     // T maps the fitted (centred, scaled) coefficients to the original ones: beta = T g.
@@ -207,11 +255,20 @@ pub fn fit(design: &Design, y: &[Dd], intercept: bool) -> Result<Fit, StatsError
         }
         se.push(sigma_dd * ss.sqrt());
     }
-    let sst = if intercept {
-        let m = mean_dd(y);
-        y.iter().fold(Dd::ZERO, |s, &v| s + (v - m).sqr())
-    } else {
-        y.iter().fold(Dd::ZERO, |s, &v| s + v.sqr())
+    // y is scaled by sqrt(w) here: the weighted mean is sum(sqrt(w) y sqrt(w)) / sum(w).
+    let sst = match (&sqrt_w, intercept) {
+        (Some(sw), true) => {
+            let sum_w = sw.iter().fold(Dd::ZERO, |a, &v| a + v * v);
+            let m = y.iter().zip(sw).fold(Dd::ZERO, |a, (&v, &s)| a + v * s) / sum_w;
+            y.iter()
+                .zip(sw)
+                .fold(Dd::ZERO, |a, (&v, &s)| a + (v - m * s).sqr())
+        }
+        (None, true) => {
+            let m = mean_dd(y);
+            y.iter().fold(Dd::ZERO, |s, &v| s + (v - m).sqr())
+        }
+        (_, false) => y.iter().fold(Dd::ZERO, |s, &v| s + v.sqr()),
     };
     let ssr = sst - sse;
     let r2 = (ssr / sst).to_f64();
@@ -261,7 +318,15 @@ pub fn fit(design: &Design, y: &[Dd], intercept: bool) -> Result<Fit, StatsError
         ss_regression: ssr.to_f64(),
         ss_residual: sse.to_f64(),
         intercept,
-        residuals: ls.residuals.iter().map(|r| r.to_f64()).collect(),
+        residuals: match &sqrt_w {
+            Some(sw) => ls
+                .residuals
+                .iter()
+                .zip(sw)
+                .map(|(r, s)| (*r / *s).to_f64())
+                .collect(),
+            None => ls.residuals.iter().map(|r| r.to_f64()).collect(),
+        },
         leverages,
         estimates_dd: beta,
         std_errors_dd: se,

@@ -7,22 +7,45 @@
 //! A run is one distinct combination of factor levels; its replicates are every observation at
 //! that combination (runs are numbered in first-seen order).
 
+use super::decimal::Offset;
 use super::factor::FactorColumn;
 use super::sum;
 use super::StatsError;
 use serde::Serialize;
 
-/// The kind of S/N ratio.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// The kind of S/N ratio. One spelling everywhere: `larger-the-better`, `smaller-the-better`,
+/// `nominal-i`, `nominal-ii` (a study file and `--sn`), with the CLI's earlier `larger`,
+/// `smaller`, `nominal1`, `nominal2` as aliases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
 pub enum SnKind {
     /// Larger the better.
+    #[value(name = "larger-the-better", alias = "larger")]
+    #[serde(alias = "larger")]
     LargerTheBetter,
     /// Smaller the better.
+    #[value(name = "smaller-the-better", alias = "smaller")]
+    #[serde(alias = "smaller")]
     SmallerTheBetter,
     /// Nominal the best, type I: -10 log10 s^2.
+    #[value(name = "nominal-i", alias = "nominal1")]
+    #[serde(rename = "nominal-i", alias = "nominal1")]
     NominalTypeI,
     /// Nominal the best, type II: 10 log10 (mean^2/s^2).
+    #[value(name = "nominal-ii", alias = "nominal2")]
+    #[serde(rename = "nominal-ii", alias = "nominal2")]
     NominalTypeII,
+}
+
+impl std::str::FromStr for SnKind {
+    type Err = StatsError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        <SnKind as clap::ValueEnum>::from_str(s.trim(), true).map_err(|_| {
+            StatsError::invalid(format!(
+                "'{s}' is not larger-the-better, smaller-the-better, nominal-i or nominal-ii"
+            ))
+        })
+    }
 }
 
 impl SnKind {
@@ -39,19 +62,33 @@ impl SnKind {
 
 /// The S/N ratio of one run's replicates; `run` describes the run in messages.
 pub fn ratio(kind: SnKind, y: &[f64], run: &str) -> Result<f64, StatsError> {
+    ratio_in_frame(kind, y, &Offset::default(), run)
+}
+
+/// The S/N ratio of one run from replicates centred on `offset` (the factorial reader's
+/// frame): the variance of the nominal-the-best ratios is taken from the centred values, where
+/// no digit is lost to the offset, and the mean and the values of the other kinds from the
+/// values restored in double-double.
+pub fn ratio_in_frame(
+    kind: SnKind,
+    centred: &[f64],
+    offset: &Offset,
+    run: &str,
+) -> Result<f64, StatsError> {
     let need = match kind {
         SnKind::NominalTypeI | SnKind::NominalTypeII => 2,
         _ => 1,
     };
-    if y.len() < need {
+    if centred.len() < need {
         return Err(StatsError::NeedsReplicates {
             what: kind.name().into(),
             run: run.into(),
             needed: need,
-            found: y.len(),
+            found: centred.len(),
         });
     }
-    let n = y.len() as f64;
+    let n = centred.len() as f64;
+    let y: Vec<f64> = centred.iter().map(|&v| offset.restore(v)).collect();
     match kind {
         SnKind::LargerTheBetter => {
             if y.contains(&0.0) {
@@ -75,7 +112,7 @@ pub fn ratio(kind: SnKind, y: &[f64], run: &str) -> Result<f64, StatsError> {
             Ok(-10.0 * msd.log10())
         }
         SnKind::NominalTypeI | SnKind::NominalTypeII => {
-            let s2 = sum::variance(y);
+            let s2 = sum::variance(centred);
             if s2 <= 0.0 {
                 return Err(StatsError::Domain(format!(
                     "{}: run {run} has identical replicates (variance 0, the ratio is infinite)",
@@ -83,11 +120,16 @@ pub fn ratio(kind: SnKind, y: &[f64], run: &str) -> Result<f64, StatsError> {
                 )));
             }
             if kind == SnKind::NominalTypeI {
-                Ok(-10.0 * s2.log10())
-            } else {
-                let m = sum::mean(y);
-                Ok(10.0 * (m * m / s2).log10())
+                return Ok(-10.0 * s2.log10());
             }
+            let m = offset.restore(sum::mean(centred));
+            if m == 0.0 {
+                return Err(StatsError::Domain(format!(
+                    "{}: run {run} has mean 0 (10 log10(mean^2/s^2) is minus infinity); use nominal-i (-10 log10 s^2) for a response centred on zero",
+                    kind.name()
+                )));
+            }
+            Ok(10.0 * (m * m / s2).log10())
         }
     }
 }
@@ -145,6 +187,12 @@ pub fn group_runs(factors: &[FactorColumn], y: &[f64]) -> Runs {
 
 /// The S/N ratio of every run.
 pub fn ratios(kind: SnKind, runs: &Runs) -> Result<Vec<f64>, StatsError> {
+    ratios_in_frame(kind, runs, &Offset::default())
+}
+
+/// The S/N ratio of every run whose replicates are centred on `offset` (see
+/// [`ratio_in_frame`]).
+pub fn ratios_in_frame(kind: SnKind, runs: &Runs, offset: &Offset) -> Result<Vec<f64>, StatsError> {
     runs.replicates
         .iter()
         .zip(&runs.levels)
@@ -156,7 +204,12 @@ pub fn ratios(kind: SnKind, runs: &Runs) -> Result<Vec<f64>, StatsError> {
                 .zip(lv)
                 .map(|(f, l)| format!("{}={l}", f.name))
                 .collect();
-            ratio(kind, r, &format!("{} ({})", i + 1, names.join(", ")))
+            ratio_in_frame(
+                kind,
+                r,
+                offset,
+                &format!("{} ({})", i + 1, names.join(", ")),
+            )
         })
         .collect()
 }
@@ -198,6 +251,33 @@ mod tests {
         assert!(ratio(SnKind::SmallerTheBetter, &[5.0, 0.0], "1")
             .unwrap()
             .is_finite());
+    }
+
+    #[test]
+    fn nominal_type_ii_refuses_a_zero_mean_run() {
+        let e = ratio(SnKind::NominalTypeII, &[-1.0, 1.0], "2 (a=1)").unwrap_err();
+        assert!(e.to_string().contains("run 2 (a=1) has mean 0"), "{e}");
+    }
+
+    #[test]
+    fn nominal_variance_is_taken_in_the_offset_frame() {
+        // Replicates 1000000000.0001 and 1000000000.0003 (centred on the first: 0 and 2e-4):
+        // s^2 = (2e-4)^2 / 2 = 2e-8 exactly in decimal, so type I = -10 log10(2e-8)
+        // = 80 - 10 log10 2 = 76.98970004336019. As raw f64 values the spread keeps 4 digits.
+        let off = Offset::at(crate::stats::decimal::Decimal::parse("1000000000.0001").unwrap());
+        let centred = [0.0, 2e-4];
+        let r = ratio_in_frame(SnKind::NominalTypeI, &centred, &off, "1").unwrap();
+        assert!((r - (80.0 - 10.0 * 2f64.log10())).abs() < 1e-9, "{r}");
+        let raw = ratio(
+            SnKind::NominalTypeI,
+            &[1000000000.0001, 1000000000.0003],
+            "1",
+        )
+        .unwrap();
+        assert!(
+            (raw - r).abs() > 1e-6,
+            "the raw path should lose digits: {raw} vs {r}"
+        );
     }
 
     #[test]
