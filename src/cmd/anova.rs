@@ -106,7 +106,7 @@ pub(super) fn stats_err(path: &Path, e: StatsError) -> CliError {
 
 impl From<FactorialError> for CliError {
     fn from(e: FactorialError) -> Self {
-        CliError::input(e)
+        CliError::from_classified(e)
     }
 }
 

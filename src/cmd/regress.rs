@@ -2,7 +2,7 @@
 //! prediction.
 //!
 //! ```text
-//! ricochet regress DATA.csv --y COL --x COL [--x COL ...] [--degree D] [--no-intercept]
+//! ricochet regress DATA.csv --y COL --x COL [--x COL ...] [--degree D] [--no-intercept] [--weights COL]
 //!     [--predict X[,X2,...]]... [--inverse Y]... [--level 0.95] [--format table|json|csv|markdown]
 //! ```
 //! With one x, `--degree D` fits a polynomial and `--predict 800,900` gives two points; with
@@ -14,8 +14,8 @@
 use super::anova::{fmt_cell, fmt_num, fmt_opt};
 use super::grid::print_grid;
 use super::{print_json, CliError, CmdResult, Format};
-use crate::stats::factorial::decimal_column;
-use crate::stats::regress::{self, Design};
+use crate::stats::regress;
+use crate::stats::regression::{self, RegressReport, RegressRequest, RegressionError};
 use crate::table::{read_table, CsvOptions};
 use clap::Args;
 use serde_json::json;
@@ -38,6 +38,9 @@ pub struct RegressArgs {
     /// Fit without an intercept.
     #[arg(long)]
     pub no_intercept: bool,
+    /// Weight column: weighted least squares (every weight positive).
+    #[arg(long)]
+    pub weights: Option<String>,
     /// Predict at these x values (one per predictor, comma-separated; repeatable).
     #[arg(long, allow_hyphen_values = true)]
     pub predict: Vec<String>,
@@ -55,34 +58,6 @@ pub struct RegressArgs {
     /// CSV numbers are at full precision.
     #[arg(long, value_enum, default_value_t = Format::Table, verbatim_doc_comment)]
     pub format: Format,
-}
-
-/// Parses the `--predict` values into points (one value per predictor each).
-fn points(args: &RegressArgs) -> Result<Vec<Vec<f64>>, CliError> {
-    let mut out = Vec::new();
-    for p in &args.predict {
-        let vals: Vec<f64> = p
-            .split(',')
-            .map(|s| {
-                s.trim().parse::<f64>().map_err(|_| {
-                    CliError::input(format!("--predict '{p}': '{}' is not a number", s.trim()))
-                })
-            })
-            .collect::<Result<_, _>>()?;
-        if args.x.len() == 1 {
-            out.extend(vals.into_iter().map(|v| vec![v]));
-        } else if vals.len() == args.x.len() {
-            out.push(vals);
-        } else {
-            return Err(CliError::input(format!(
-                "--predict '{p}': {} values for {} predictors ({}); give one per predictor",
-                vals.len(),
-                args.x.len(),
-                args.x.join(", ")
-            )));
-        }
-    }
-    Ok(out)
 }
 
 /// Prints the fit statistics, predictions and inverse predictions as CSV or Markdown sections
@@ -153,78 +128,69 @@ fn print_sections(
     }
 }
 
+impl From<RegressionError> for CliError {
+    fn from(e: RegressionError) -> Self {
+        CliError::from_classified(e)
+    }
+}
+
 /// Runs `regress`.
 pub fn run(args: RegressArgs) -> CmdResult {
-    if !(args.level > 0.0 && args.level < 1.0) {
-        return Err(CliError::input(format!(
-            "--level {}: expected a number between 0 and 1",
-            args.level
-        )));
-    }
-    if args.degree == 0 {
-        return Err(CliError::input("--degree must be at least 1"));
-    }
-    if args.x.len() > 1 && args.degree != 1 {
-        return Err(CliError::input(
-            "--degree applies to one predictor; with several --x the model is linear in each",
-        ));
-    }
-    let pts = points(&args)?;
-    let table = read_table(&args.data, CsvOptions { all_text: true }).map_err(CliError::input)?;
-    let y: Vec<_> = decimal_column(&table, &args.y)?
-        .into_iter()
-        .map(|d| d.to_dd())
-        .collect();
-    let mut columns = Vec::new();
-    for name in &args.x {
-        let v: Vec<_> = decimal_column(&table, name)?
-            .into_iter()
-            .map(|d| d.to_dd())
-            .collect();
-        columns.push((name.clone(), v));
-    }
-    let design = if columns.len() == 1 {
-        let (name, x) = columns.remove(0);
-        Design::Polynomial {
-            name,
-            x,
-            degree: args.degree,
-        }
-    } else {
-        Design::Linear { columns }
+    let predict = regression::parse_points(&args.predict, &args.x).map_err(CliError::input)?;
+    let request = RegressRequest {
+        y: args.y.clone(),
+        x: args.x.clone(),
+        degree: args.degree,
+        intercept: !args.no_intercept,
+        weights: args.weights.clone(),
+        predict,
+        inverse: args.inverse.clone(),
+        level: args.level,
     };
-    let err = |e| CliError::input(format!("{}: {e}", args.data.display()));
-    let fit = regress::fit(&design, &y, !args.no_intercept).map_err(err)?;
-    let predictions = pts
-        .iter()
-        .map(|p| fit.predict_point(p, args.level))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(err)?;
-    let inverses = args
-        .inverse
-        .iter()
-        .map(|&y0| fit.inverse(y0, args.level))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(err)?;
+    // Flags are checked before the file is read.
+    regression::check(&request)?;
+    let table = read_table(&args.data, CsvOptions { all_text: true }).map_err(CliError::input)?;
+    let report = regression::run(&table, &request)?;
     if args.format == Format::Json {
-        return print_json(&json!({
-            "coefficients": fit.coefficients,
-            "residual_sd": fit.residual_sd,
-            "r_squared": fit.r_squared,
-            "adj_r_squared": fit.adj_r_squared,
-            "f": fit.f,
-            "f_p": fit.f_p,
-            "df_residual": fit.df_residual,
-            "n": fit.n,
-            "intercept": fit.intercept,
-            "ss_regression": fit.ss_regression,
-            "ss_residual": fit.ss_residual,
-            "predictions": predictions,
-            "inverse": inverses,
-            "residuals": fit.residuals,
-            "leverages": fit.leverages,
-        }));
+        return print_report_json(&report);
     }
+    print_coefficients(&args, &report.fit);
+    if args.format != Format::Table {
+        print_sections(&args, &report.fit, &report.predictions, &report.inverses);
+        return Ok(());
+    }
+    print_text(&report);
+    Ok(())
+}
+
+/// The JSON output.
+fn print_report_json(report: &RegressReport) -> CmdResult {
+    let fit = &report.fit;
+    print_json(&json!({
+        "coefficients": fit.coefficients,
+        "residual_sd": fit.residual_sd,
+        "r_squared": fit.r_squared,
+        "adj_r_squared": fit.adj_r_squared,
+        "f": fit.f,
+        "f_p": fit.f_p,
+        "df_residual": fit.df_residual,
+        "n": fit.n,
+        "intercept": fit.intercept,
+        "ss_regression": fit.ss_regression,
+        "ss_residual": fit.ss_residual,
+        "predictions": report.predictions,
+        "inverse": report.inverses,
+        "residuals": fit.residuals,
+        "leverages": fit.leverages,
+        "standardized_residuals": report.standardized_residuals,
+        "cooks_d": report.cooks_d,
+        "vif": report.vif,
+        "lack_of_fit": report.lack_of_fit,
+    }))
+}
+
+/// The coefficient table (with its title in table format).
+fn print_coefficients(args: &RegressArgs, fit: &regress::Fit) {
     let rows: Vec<Vec<String>> = fit
         .coefficients
         .iter()
@@ -264,10 +230,11 @@ pub fn run(args: RegressArgs) -> CmdResult {
         &["term", "estimate", "std_error", "t", "p"],
         &rows,
     );
-    if args.format != Format::Table {
-        print_sections(&args, &fit, &predictions, &inverses);
-        return Ok(());
-    }
+}
+
+/// The fit statistics, predictions, inverse predictions and diagnostics in table format.
+fn print_text(report: &RegressReport) {
+    let fit = &report.fit;
     println!(
         "residual SD = {}  R^2 = {}  adj R^2 = {}  F = {} (p = {})  df residual = {}",
         fmt_num(fit.residual_sd),
@@ -277,7 +244,7 @@ pub fn run(args: RegressArgs) -> CmdResult {
         fmt_num(fit.f_p),
         fit.df_residual
     );
-    for p in &predictions {
+    for p in &report.predictions {
         println!(
             "at x = {:?}: fit {}  {}% CI [{}, {}]  PI [{}, {}]",
             p.x,
@@ -289,7 +256,7 @@ pub fn run(args: RegressArgs) -> CmdResult {
             fmt_num(p.pi[1])
         );
     }
-    for inv in &inverses {
+    for inv in &report.inverses {
         let show = |i: Option<[f64; 2]>| match i {
             Some([a, b]) => format!("[{}, {}]", fmt_num(a), fmt_num(b)),
             None => "unbounded".into(),
@@ -305,5 +272,21 @@ pub fn run(args: RegressArgs) -> CmdResult {
     }
     let max_h = fit.leverages.iter().copied().fold(f64::NAN, f64::max);
     println!("largest leverage {}", fmt_opt(Some(max_h)));
-    Ok(())
+    if let Some(v) = &report.vif {
+        let parts: Vec<String> = v
+            .iter()
+            .map(|v| format!("{} {}", v.term, fmt_num(v.vif)))
+            .collect();
+        println!("VIF: {}", parts.join(", "));
+    }
+    if let Some(l) = &report.lack_of_fit {
+        println!(
+            "lack of fit: F = {} on {} and {} df (p = {}), {} distinct x",
+            fmt_num(l.f),
+            l.df_lack_of_fit,
+            l.df_pure_error,
+            fmt_num(l.p),
+            l.groups
+        );
+    }
 }

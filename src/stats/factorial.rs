@@ -22,6 +22,7 @@
 use super::decimal::{Decimal, Offset};
 use super::factor::FactorColumn;
 use super::StatsError;
+use crate::error::Classify;
 use crate::table::{read_table, CsvOptions, Table, TableError};
 use polars::prelude::DataType;
 use std::borrow::Cow;
@@ -129,6 +130,16 @@ pub enum FactorialError {
         /// The text found.
         value: String,
     },
+}
+
+impl Classify for FactorialError {
+    /// A bad file or request is input; only polars failing inside the table reader is internal.
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            FactorialError::Table(e) => e.kind(),
+            _ => crate::error::ErrorKind::Input,
+        }
+    }
 }
 
 /// What to read: response column(s), factor columns and the design's levels of some factors.

@@ -44,6 +44,7 @@ pub mod lsmeans;
 pub mod qr;
 pub mod range;
 pub mod regress;
+pub mod regression;
 pub mod sn;
 pub mod strd;
 pub mod sum;
