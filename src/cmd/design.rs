@@ -3,12 +3,19 @@
 //! ```text
 //! ricochet design plan --factor nose=flat,hemispherical,ogive,conical \
 //!     --factor velocity_m_s=800,900,1000 [--interaction nose:velocity_m_s] \
-//!     [--replicates R] [--blocks B] [--seed S] --out runs.csv|runs.json [--format table|json]
+//!     [--array NAME|full|auto] [--replicates R] [--blocks B] [--seed S] \
+//!     --out runs.csv|runs.json [--format table|json]
 //! ```
-//! Prints the array and the columns used (factors, interactions, error) and writes the sheet.
+//! The other design kinds (fractional, ccd, bbd, optimal, dsd, power) live in `design/kinds.rs`.
+//!
+//! Prints the array, why it was chosen, the columns used (factors, interactions, error) and the
+//! runners-up, and writes the sheet. JSON adds `chosen: {name, runs}` and
+//! `candidates: [{name, runs, balanced, d_efficiency}]`.
+
+mod kinds;
 
 use super::{print_json, CliError, CmdResult, Format};
-use crate::design::assign::{plan, Factor};
+use crate::design::assign::{plan_with, ArrayChoice, Factor};
 use crate::design::runsheet::{Options, RunSheet};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -26,6 +33,18 @@ pub struct DesignArgs {
 pub enum DesignCommand {
     /// Pick the smallest array that fits, assign columns and write a randomised run sheet.
     Plan(PlanArgs),
+    /// A minimum-aberration two-level fraction 2^(k-p): generators, aliases, blocks, fold-over.
+    Fractional(kinds::FractionalArgs),
+    /// A central composite design (coded levels).
+    Ccd(kinds::CcdArgs),
+    /// A Box-Behnken design (coded levels).
+    Bbd(kinds::BbdArgs),
+    /// A D- or I-optimal exact design from a candidate set, with exclusions.
+    Optimal(kinds::OptimalArgs),
+    /// A definitive screening design (Jones & Nachtsheim 2011).
+    Dsd(kinds::DsdArgs),
+    /// Power to detect a difference between level means at a given scatter.
+    Power(kinds::PowerArgs),
 }
 
 /// Arguments of `design plan`.
@@ -37,6 +56,10 @@ pub struct PlanArgs {
     /// A two-factor interaction to estimate: A:B (repeatable).
     #[arg(long = "interaction")]
     pub interactions: Vec<String>,
+    /// The array: a name (L18, "OA(8, 2^4 4^1, 2)", ...), `full` for the full factorial, or
+    /// `auto` for the fewest runs balanced for every factor.
+    #[arg(long, default_value = "auto")]
+    pub array: String,
     /// Copies of the array.
     #[arg(long, default_value_t = 1)]
     pub replicates: usize,
@@ -58,6 +81,12 @@ pub struct PlanArgs {
 pub fn run(args: DesignArgs) -> CmdResult {
     match args.command {
         DesignCommand::Plan(p) => plan_cmd(p),
+        DesignCommand::Fractional(a) => kinds::fractional_cmd(a),
+        DesignCommand::Ccd(a) => kinds::ccd_cmd(a),
+        DesignCommand::Bbd(a) => kinds::bbd_cmd(a),
+        DesignCommand::Optimal(a) => kinds::optimal_cmd(a),
+        DesignCommand::Dsd(a) => kinds::dsd_cmd(a),
+        DesignCommand::Power(a) => kinds::power_cmd(a),
     }
 }
 
@@ -75,13 +104,15 @@ fn plan_cmd(p: PlanArgs) -> CmdResult {
             .ok_or_else(|| CliError::input(format!("--interaction '{i}': expected A:B")))?;
         pairs.push((a.trim().to_string(), b.trim().to_string()));
     }
-    let assignment = plan(&factors, &pairs).map_err(CliError::input)?;
+    let choice =
+        plan_with(&factors, &pairs, &ArrayChoice::parse(&p.array)).map_err(CliError::input)?;
+    let assignment = &choice.assignment;
     let opt = Options {
         replicates: p.replicates,
         blocks: p.blocks,
         seed: p.seed,
     };
-    let sheet = RunSheet::build(&assignment, &opt).map_err(CliError::input)?;
+    let sheet = RunSheet::build(assignment, &opt).map_err(CliError::input)?;
     let json_out = p
         .out
         .extension()
@@ -116,6 +147,9 @@ fn plan_cmd(p: PlanArgs) -> CmdResult {
             print_json(&serde_json::json!({
                 "array": a.name(),
                 "runs": a.runs(),
+                "chosen": {"name": a.name(), "runs": a.runs()},
+                "reason": choice.reason,
+                "candidates": choice.candidates,
                 "factors": factors,
                 "interactions": inter,
                 "error_columns": cols1(&assignment.error_columns),
@@ -133,6 +167,7 @@ fn plan_cmd(p: PlanArgs) -> CmdResult {
                 a.runs(),
                 a.level_spec()
             );
+            println!("  why: {}", choice.reason);
             for f in 0..factors.len() {
                 let dummy = if assignment.uses_dummy_levels(f) {
                     format!(
@@ -159,6 +194,13 @@ fn plan_cmd(p: PlanArgs) -> CmdResult {
                 "  error columns        {:?}",
                 cols1(&assignment.error_columns)
             );
+            println!("designs that fit (runs, balanced, D-efficiency):");
+            for c in &choice.candidates {
+                println!(
+                    "  {:<28} {:>5}  {:<5}  {:.4}",
+                    c.name, c.runs, c.balanced, c.d_efficiency
+                );
+            }
             println!(
                 "wrote {} runs ({} replicates, {} blocks, seed {}) to {}",
                 sheet.rows.len(),

@@ -231,8 +231,7 @@ fn construct(c: &ConstructArgs) -> Result<OrthogonalArray, CliError> {
                 )));
             }
             let n = runs.trailing_zeros() as usize;
-            let max = (runs - 1) / 3;
-            let four = c.four_level.unwrap_or(if n == 5 { 9 } else { max });
+            let four = c.four_level.unwrap_or(max_four_level(n));
             FourLevelGrouping {
                 n,
                 four_level: four,

@@ -1,9 +1,14 @@
 //! Automatic choice of an array and assignment of factors to its columns.
 //!
 //! Given factors (name and level values) and the two-factor interactions to estimate, [`plan`]
-//! tries the candidate arrays from the smallest run size up (the catalogue, then Bose arrays for
-//! q = 7, 8, 9, 11, 13 and the 128-run 2-level array) and assigns columns by a depth-first
-//! search so that, with orthonormal contrasts, every requested interaction's contrast block is
+//! tries the candidate arrays from the smallest run size up (the catalogue, the full factorial of
+//! the requested levels, L18(6^1 3^6), OA(12, 3^1 2^4), the 2-/4-level replacement arrays, Bose
+//! arrays for q = 7, 8, 9, 11, 13 and the 128-run 2-level array; see [`super::candidates`]) and
+//! picks the one with the fewest runs that is balanced for every factor (no dummy levels); only
+//! when no candidate is balanced does it take the smallest unbalanced one. [`plan_with`] also
+//! lists the runners-up with their runs and D-efficiency, and takes an override
+//! ([`ArrayChoice`]: a named array, the full factorial, or automatic). Columns are assigned by a
+//! depth-first search so that, with orthonormal contrasts, every requested interaction's contrast block is
 //! orthogonal to every main effect and to every other requested interaction, and has full rank.
 //! This is the general contrast test; on regular arrays it picks the same columns as the
 //! interaction tables. Columns whose contrasts overlap a requested interaction are reported as
@@ -17,10 +22,10 @@
 //! factor on three 2-level columns.
 
 use super::array::OrthogonalArray;
-use super::construct::{Bose, Construction, RaoHamming};
 use super::properties::helmert;
-use super::{catalogue, DesignError};
+use super::{candidates as cand, catalogue, DesignError};
 use nalgebra::DMatrix;
+use serde::Serialize;
 
 /// A factor: a name (with units, for example `velocity_m_s`) and its level values.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -94,21 +99,93 @@ impl Assignment {
     pub fn uses_dummy_levels(&self, f: usize) -> bool {
         self.array.levels()[self.columns[f]] as usize != self.factors[f].level_count()
     }
+    /// Whether every factor holds each of its levels equally often (no dummy levels).
+    pub fn balanced(&self) -> bool {
+        (0..self.factors.len()).all(|f| !self.uses_dummy_levels(f))
+    }
+    /// The model matrix of the request: intercept, orthonormal (Helmert) contrasts of every
+    /// factor's levels, and the products of those for each requested interaction.
+    pub fn model_matrix(&self) -> DMatrix<f64> {
+        let n = self.array.runs();
+        let mut blocks: Vec<DMatrix<f64>> = vec![DMatrix::from_element(n, 1, 1.0)];
+        let main: Vec<DMatrix<f64>> = (0..self.factors.len())
+            .map(|f| {
+                let s = self.factors[f].level_count();
+                let h = helmert(s);
+                DMatrix::from_fn(n, s - 1, |r, j| h[self.factor_level(r, f)][j])
+            })
+            .collect();
+        for (x, y, _) in &self.interactions {
+            blocks.push(product(&main[*x], &main[*y]));
+        }
+        blocks.splice(1..1, main);
+        let p: usize = blocks.iter().map(|b| b.ncols()).sum();
+        let mut x = DMatrix::zeros(n, p);
+        let mut at = 0;
+        for b in &blocks {
+            x.view_mut((0, at), (n, b.ncols())).copy_from(b);
+            at += b.ncols();
+        }
+        x
+    }
+    /// D-efficiency of the requested model, `det(X'X / N)^(1/p)` with the contrasts of
+    /// [`Assignment::model_matrix`] (1 for a balanced orthogonal assignment), through the QR
+    /// factor (no normal equations); 0 when the model is not estimable.
+    pub fn d_efficiency(&self) -> f64 {
+        super::properties::d_efficiency_of(&self.model_matrix())
+    }
 }
 
-/// The arrays [`plan`] considers, smallest first.
-pub fn candidates() -> Vec<OrthogonalArray> {
-    let mut v = catalogue::all();
-    for q in [7, 8, 9, 11, 13] {
-        if let Ok(a) = (Bose { q }).build() {
-            v.push(a.with_name(format!("L{}({q}^{})", q * q, q + 1)));
+/// Which array [`plan_with`] uses.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ArrayChoice {
+    /// The fewest runs that is balanced for every factor.
+    Auto,
+    /// The full factorial of the factors' levels.
+    Full,
+    /// A named array: a catalogue name (forgiving, as `oa show`) or a candidate's full name.
+    Named(String),
+}
+
+impl ArrayChoice {
+    /// Parses `auto`, `full` or an array name.
+    pub fn parse(s: &str) -> Self {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" | "" => Self::Auto,
+            "full" | "full-factorial" | "full factorial" => Self::Full,
+            _ => Self::Named(s.trim().to_string()),
         }
     }
-    if let Ok(a) = (RaoHamming { q: 2, n: 7 }).build() {
-        v.push(a.with_name("L128(2^127)"));
-    }
-    v.sort_by_key(|a| a.runs());
-    v
+}
+
+/// A design that fits the request, as listed among the candidates.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Candidate {
+    /// Name of the array.
+    pub name: String,
+    /// Runs of one replicate.
+    pub runs: usize,
+    /// Every factor holds each of its levels equally often.
+    pub balanced: bool,
+    /// D-efficiency of the requested model (see [`Assignment::d_efficiency`]).
+    pub d_efficiency: f64,
+}
+
+/// The result of [`plan_with`]: the assignment, why it was chosen, and the designs that fit.
+#[derive(Debug, Clone)]
+pub struct Choice {
+    /// The chosen array and its columns.
+    pub assignment: Assignment,
+    /// One sentence: why this array.
+    pub reason: String,
+    /// The designs that fit, fewest runs first (the chosen one among them).
+    pub candidates: Vec<Candidate>,
+}
+
+/// The fixed arrays [`plan`] considers, smallest first (the full factorial of the request is
+/// added by [`plan_with`]).
+pub fn candidates() -> Vec<OrthogonalArray> {
+    cand::fixed()
 }
 
 /// Orthonormal contrasts of each column (N x (s - 1)).
@@ -329,12 +406,125 @@ pub fn resolve_interactions(
     Ok(out)
 }
 
-/// Picks the smallest array that fits the factors and the requested interactions and assigns
-/// the columns (see the module header); a clear [`DesignError::NoFit`] when nothing in reach fits.
+/// Picks the array with the fewest runs that is balanced for every factor and fits the factors
+/// and the requested interactions, and assigns the columns (see the module header); a clear
+/// [`DesignError::NoFit`] when nothing in reach fits.
 pub fn plan(
     factors: &[Factor],
     interactions: &[(String, String)],
 ) -> Result<Assignment, DesignError> {
+    plan_with(factors, interactions, &ArrayChoice::Auto).map(|c| c.assignment)
+}
+
+/// How many fitting designs [`plan_with`] lists besides the chosen one.
+const RUNNERS_UP: usize = 5;
+
+fn summary(a: &Assignment) -> Candidate {
+    Candidate {
+        name: a.array.name().to_string(),
+        runs: a.array.runs(),
+        balanced: a.balanced(),
+        d_efficiency: a.d_efficiency(),
+    }
+}
+
+/// Like [`plan`], with an override of the choice and the list of designs that fit.
+pub fn plan_with(
+    factors: &[Factor],
+    interactions: &[(String, String)],
+    choice: &ArrayChoice,
+) -> Result<Choice, DesignError> {
+    let inter = check_request(factors, interactions)?;
+    let mut cands = candidates();
+    let counts: Vec<u8> = factors
+        .iter()
+        .map(|f| u8::try_from(f.level_count()).unwrap_or(u8::MAX))
+        .collect();
+    let full = cand::full_factorial(&counts);
+    if let Some(f) = &full {
+        let at = cands.partition_point(|a| a.runs() <= f.runs());
+        cands.insert(at, f.clone());
+    }
+    // The fits, fewest runs first, until a balanced one and the runners-up are in.
+    let mut fits: Vec<Assignment> = Vec::new();
+    for a in &cands {
+        let have_balanced = fits.iter().any(|f| f.balanced());
+        if have_balanced && fits.len() > RUNNERS_UP {
+            break;
+        }
+        if let Some(fit) = try_array(a, factors, &inter) {
+            fits.push(fit);
+        }
+    }
+    let list: Vec<Candidate> = fits.iter().map(summary).collect();
+    let (assignment, reason) = match choice {
+        ArrayChoice::Auto => {
+            let Some(pos) = fits
+                .iter()
+                .position(|f| f.balanced())
+                .or((!fits.is_empty()).then_some(0))
+            else {
+                return Err(no_fit(factors, &inter, &cands));
+            };
+            let a = fits.swap_remove(pos);
+            let why = if a.balanced() {
+                format!(
+                    "{} has the fewest runs ({}) of the designs that estimate the requested effects clear of each other with every factor balanced",
+                    a.array.name(),
+                    a.array.runs()
+                )
+            } else {
+                format!(
+                    "no candidate is balanced for every factor; {} has the fewest runs ({}) and uses dummy levels",
+                    a.array.name(),
+                    a.array.runs()
+                )
+            };
+            (a, why)
+        }
+        ArrayChoice::Full => {
+            let f = full.ok_or_else(|| {
+                DesignError::NoFit(format!(
+                    "the full factorial of these factors has more than {} runs",
+                    cand::MAX_FULL_FACTORIAL_RUNS
+                ))
+            })?;
+            let a = try_array(&f, factors, &inter).ok_or_else(|| {
+                DesignError::NoFit(format!("{} does not fit the request", f.name()))
+            })?;
+            (
+                a,
+                "the full factorial, asked for with --array full".to_string(),
+            )
+        }
+        ArrayChoice::Named(name) => {
+            let named = cands
+                .iter()
+                .find(|a| a.name().eq_ignore_ascii_case(name))
+                .cloned()
+                .map_or_else(|| catalogue::lookup(name), Ok)?;
+            let a = try_array(&named, factors, &inter).ok_or_else(|| {
+                DesignError::NoFit(format!(
+                    "{} cannot hold these factors with the requested interactions clear of the main effects and of each other",
+                    named.name()
+                ))
+            })?;
+            let why = format!("{}, asked for by name", named.name());
+            (a, why)
+        }
+    };
+    Ok(Choice {
+        assignment,
+        reason,
+        candidates: list,
+    })
+}
+
+/// Checks names and resolves the interactions.
+fn check_request(
+    factors: &[Factor],
+    interactions: &[(String, String)],
+) -> Result<Vec<(usize, usize)>, DesignError> {
     if factors.is_empty() {
         return Err(DesignError::Spec(
             "no factors given; expected at least one --factor NAME=a,b".into(),
@@ -345,11 +535,11 @@ pub fn plan(
     if names.windows(2).any(|w| w[0] == w[1]) {
         return Err(DesignError::Spec("two factors share a name".into()));
     }
-    let inter = resolve_interactions(factors, interactions)?;
-    let cands = candidates();
-    if let Some(a) = cands.iter().find_map(|a| try_array(a, factors, &inter)) {
-        return Ok(a);
-    }
+    resolve_interactions(factors, interactions)
+}
+
+/// The error when nothing fits, with what would fit with one interaction fewer.
+fn no_fit(factors: &[Factor], inter: &[(usize, usize)], cands: &[OrthogonalArray]) -> DesignError {
     let dof: usize = factors.iter().map(|f| f.level_count() - 1).sum::<usize>()
         + inter
             .iter()
@@ -390,7 +580,7 @@ pub fn plan(
     }
     msg.push_str("; ");
     msg.push_str(&hints.join("; "));
-    Err(DesignError::NoFit(msg))
+    DesignError::NoFit(msg)
 }
 
 #[cfg(test)]
@@ -415,22 +605,67 @@ mod tests {
     }
 
     #[test]
-    fn nose_and_velocity_use_l16_four_level_or_l18() {
+    fn nose_and_velocity_take_the_twelve_run_full_factorial() {
         let fs = vec![
             Factor::new("nose", &["flat", "hemispherical", "ogive", "conical"]),
             Factor::new("velocity_m_s", &["800", "900", "1000"]),
         ];
-        // Main effects only: L16(4^5) with a dummy level for velocity (smallest with a 4-level column).
-        let p = plan(&fs, &[]).unwrap();
-        assert_eq!(p.array.name(), "L16(4^5)");
-        assert!(p.uses_dummy_levels(1));
-        // With nose:velocity (3 x 2 = 6 interaction degrees of freedom, 12 in all) L16(4^5) still
-        // fits: the two columns form a 4 x 4 full factorial, and the other three columns carry
-        // the interaction, so none is left for error.
-        let p = plan(&fs, &[("nose".into(), "velocity_m_s".into())]).unwrap();
-        assert_eq!(p.array.name(), "L16(4^5)");
-        assert_eq!(p.interactions[0].2.len(), 3);
-        assert!(p.error_columns.is_empty());
+        // Main effects and with nose:velocity (3 + 2 + 6 = 11 degrees of freedom): the 4 x 3
+        // full factorial, 12 runs, balanced; L16(4^5) would put velocity on dummy levels.
+        for inter in [
+            vec![],
+            vec![("nose".to_string(), "velocity_m_s".to_string())],
+        ] {
+            let c = plan_with(&fs, &inter, &ArrayChoice::Auto).unwrap();
+            assert_eq!(c.assignment.array.name(), "full factorial 4x3");
+            assert!(c.assignment.balanced());
+            assert!((c.assignment.d_efficiency() - 1.0).abs() < 1e-9);
+            let l16 = c.candidates.iter().find(|x| x.name == "L16(4^5)").unwrap();
+            assert!(!l16.balanced && l16.d_efficiency < 1.0, "{l16:?}");
+        }
+        // The override still gives L16(4^5) with a dummy level.
+        let c = plan_with(&fs, &[], &ArrayChoice::parse("L16(4^5)")).unwrap();
+        assert!(c.assignment.uses_dummy_levels(1));
+        assert!(plan_with(&fs, &[], &ArrayChoice::parse("L9")).is_err());
+    }
+
+    #[test]
+    fn the_smaller_designs_of_issue_18_are_found() {
+        let lv = |n: usize| (1..=n).map(|i| i.to_string()).collect::<Vec<_>>();
+        let fac = |name: &str, n: usize| Factor {
+            name: name.into(),
+            levels: lv(n),
+        };
+        let cases: Vec<(Vec<Factor>, &str)> = vec![
+            (vec![fac("a", 6)], "full factorial 6"),
+            (vec![fac("a", 6), fac("b", 3)], "L18(6^1 3^6)"),
+            (vec![fac("a", 8), fac("b", 2)], "full factorial 8x2"),
+            (
+                vec![
+                    fac("a", 4),
+                    fac("b", 2),
+                    fac("c", 2),
+                    fac("d", 2),
+                    fac("e", 2),
+                ],
+                "OA(8, 2^4 4^1, 2)",
+            ),
+            (
+                vec![
+                    fac("a", 3),
+                    fac("b", 2),
+                    fac("c", 2),
+                    fac("d", 2),
+                    fac("e", 2),
+                ],
+                "OA(12, 3^1 2^4, 2)",
+            ),
+        ];
+        for (fs, want) in cases {
+            let c = plan_with(&fs, &[], &ArrayChoice::Auto).unwrap();
+            assert_eq!(c.assignment.array.name(), want);
+            assert!(c.assignment.balanced(), "{want}");
+        }
     }
 
     #[test]

@@ -1,111 +1,101 @@
-//! The generalized word-length pattern (Xu & Wu 2001) of a mixed-level array, computed through the
-//! MacWilliams-type identity from the distance distribution between runs, and the strength that
-//! follows from it (an array has strength t exactly when A_1 = ... = A_t = 0).
+//! The generalized word-length pattern (Xu & Wu 2001) of a mixed-level array, computed exactly
+//! through the MacWilliams-type identity from the distance distribution between runs, and the
+//! strength and resolution that follow from it (strength t exactly when A_1 = ... = A_t = 0;
+//! resolution the first j with A_j > 0).
 //!
 //! Columns are grouped by level count s_g (k_g columns each). With n(d) the number of ordered
 //! pairs of runs (a run with itself included) that differ in d_g columns of every group g,
-//! `A_j = N^-2 * sum_d n(d) * prod_g P_{j_g}(d_g; k_g, s_g)`, summed over all j-vectors with
-//! `sum j_g = j`, where `P_j(x; k, s) = sum_l (-1)^l (s-1)^(j-l) C(x, l) C(k-x, j-l)` are the
-//! Krawtchouk polynomials. The sums are done exactly in `i128` while they fit (always for the low
-//! orders that decide strength); beyond that in `f64` with compensated (Neumaier) summation.
-//! Cost: O(N^2 k) byte comparisons for the distances, which vectorise, plus a small transform.
+//! `N^2 A_j = sum_d n(d) * sum_{j_1 + ... = j} prod_g P_{j_g}(d_g; k_g, s_g)`, where
+//! `P_j(x; k, s) = sum_l (-1)^l (s-1)^(j-l) C(x, l) C(k-x, j-l)` are the Krawtchouk polynomials.
+//! Every sum is done in arbitrary-precision integers (`num-bigint`): the Krawtchouk values grow
+//! like C(k, k/2) (s-1)^(k/2), past `i128` from about 120 two-level columns and past `f64` from
+//! about 1000, so no fixed width would hold the high orders. The result is the exact rational
+//! `N^2 A_j / N^2` ([`Gwlp::exact`]); the `f64` view is rounded from it.
+//!
+//! Cost: O(N^2 k) byte comparisons for the distances (they vectorise and run in parallel), then
+//! for each distinct distance vector (few: a regular array has a handful) one Krawtchouk column
+//! per group and a convolution over the groups. The transform never touches distances that no
+//! pair of runs has.
 
 use super::array::OrthogonalArray;
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::{ToPrimitive, Zero};
 use rayon::prelude::*;
+use std::collections::HashMap;
 
-/// A value known exactly (as an integer numerator over N^2) where it fits, and as `f64` always.
-#[derive(Debug, Clone, Copy)]
-struct Num {
-    exact: Option<i128>,
-    approx: f64,
-    comp: f64,
+/// The exact generalized word-length pattern of one array.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Gwlp {
+    /// N^2 * A_j for j = 0..=k (integers).
+    counts: Vec<BigInt>,
+    /// N^2.
+    runs_squared: BigInt,
 }
 
-impl Num {
-    fn from_int(v: i128) -> Self {
+impl Gwlp {
+    /// Computes the pattern of an array.
+    pub fn of(a: &OrthogonalArray) -> Self {
+        let n = a.runs() as u64;
         Self {
-            exact: Some(v),
-            approx: v as f64,
-            comp: 0.0,
+            counts: word_counts(a),
+            runs_squared: BigInt::from(n) * BigInt::from(n),
         }
     }
-    fn zero() -> Self {
-        Self::from_int(0)
+    /// The exact A_j (j = 0..=k) as reduced fractions.
+    pub fn exact(&self) -> Vec<BigRational> {
+        self.counts
+            .iter()
+            .map(|c| BigRational::new(c.clone(), self.runs_squared.clone()))
+            .collect()
     }
-    fn value(&self) -> f64 {
-        self.approx + self.comp
+    /// The exact A_j written as `p` or `p/q` (for JSON, where `f64` would round).
+    pub fn exact_strings(&self) -> Vec<String> {
+        self.exact().iter().map(|r| r.to_string()).collect()
     }
-    /// self += a * b, exact while it fits, compensated in floating point.
-    fn add_product(&mut self, a: &Num, b: &Num) {
-        self.exact = match (self.exact, a.exact, b.exact) {
-            (Some(s), Some(x), Some(y)) => x.checked_mul(y).and_then(|p| s.checked_add(p)),
-            _ => None,
-        };
-        let term = a.value() * b.value();
-        let t = self.approx + term;
-        if self.approx.abs() >= term.abs() {
-            self.comp += (self.approx - t) + term;
-        } else {
-            self.comp += (term - t) + self.approx;
-        }
-        self.approx = t;
+    /// A_j rounded to the nearest `f64` (infinite only beyond 1.8e308).
+    pub fn values(&self) -> Vec<f64> {
+        self.exact()
+            .iter()
+            .map(|r| r.to_f64().unwrap_or(f64::INFINITY))
+            .collect()
+    }
+    /// The strength: the largest t with A_1 = ... = A_t = 0 (exact).
+    pub fn strength(&self) -> usize {
+        self.counts
+            .iter()
+            .skip(1)
+            .position(|c| !c.is_zero())
+            .unwrap_or(self.counts.len() - 1)
+    }
+    /// The resolution: the first j >= 1 with A_j > 0 (exact); `None` when every A_j is 0.
+    pub fn resolution(&self) -> Option<usize> {
+        self.counts
+            .iter()
+            .skip(1)
+            .position(|c| !c.is_zero())
+            .map(|j| j + 1)
     }
 }
 
-/// a * b + c * d, exact while it fits, in floating point otherwise.
-fn lin2(a: i128, x: &Num, c: i128, y: &Num) -> Num {
-    let exact = match (x.exact, y.exact) {
-        (Some(p), Some(q)) => a
-            .checked_mul(p)
-            .zip(c.checked_mul(q))
-            .and_then(|(u, v)| u.checked_add(v)),
-        _ => None,
-    };
-    let approx = exact.map_or(a as f64 * x.value() + c as f64 * y.value(), |e| e as f64);
-    Num {
-        exact,
-        approx,
-        comp: 0.0,
-    }
-}
-
-/// The Krawtchouk matrix K[j][x] = P_j(x; k, s) for j, x in 0..=k, by the three-term recurrence
-/// `(j+1) P_{j+1} = ((k-j)(s-1) + j - s x) P_j - (s-1)(k-j+1) P_{j-1}` (exact division in
-/// integers), O(k^2).
-fn krawtchouk(k: usize, s: usize) -> Vec<Vec<Num>> {
-    let (ki, si) = (k as i128, s as i128);
-    let mut rows: Vec<Vec<Num>> = vec![vec![Num::from_int(1); k + 1]];
+/// The Krawtchouk values P_j(x; k, s) for j = 0..=k at one x, by the three-term recurrence in j
+/// `(j+1) P_{j+1} = ((k-j)(s-1) + j - s x) P_j - (s-1)(k-j+1) P_{j-1}` (the division is exact).
+fn krawtchouk_column(k: usize, s: usize, x: usize) -> Vec<BigInt> {
+    let (ki, si, xi) = (k as i64, s as i64, x as i64);
+    let mut col = Vec::with_capacity(k + 1);
+    col.push(BigInt::from(1));
     if k == 0 {
-        return rows;
+        return col;
     }
-    rows.push(
-        (0..=k)
-            .map(|x| Num::from_int(ki * (si - 1) - si * x as i128))
-            .collect(),
-    );
+    col.push(BigInt::from(ki * (si - 1) - si * xi));
     for j in 1..k {
-        let ji = j as i128;
-        let next: Vec<Num> = (0..=k)
-            .map(|x| {
-                let a = (ki - ji) * (si - 1) + ji - si * x as i128;
-                let c = -(si - 1) * (ki - ji + 1);
-                let mut v = lin2(a, &rows[j][x], c, &rows[j - 1][x]);
-                match v.exact {
-                    Some(e) if e % (ji + 1) == 0 => {
-                        v.exact = Some(e / (ji + 1));
-                        v.approx = (e / (ji + 1)) as f64;
-                    }
-                    _ => {
-                        v.exact = None;
-                        v.approx /= (ji + 1) as f64;
-                    }
-                }
-                v
-            })
-            .collect();
-        rows.push(next);
+        let ji = j as i64;
+        let a = (ki - ji) * (si - 1) + ji - si * xi;
+        let c = (si - 1) * (ki - ji + 1);
+        let next = (&col[j] * a - &col[j - 1] * c) / (ji + 1);
+        col.push(next);
     }
-    rows
+    col
 }
 
 /// Counts positions where the two byte slices agree (vectorises: 255-byte blocks of u8 sums).
@@ -219,99 +209,84 @@ fn distance_distribution(g: &Grouped, n: usize) -> Vec<u64> {
     hist
 }
 
-/// The word counts N^2 * A_j as `Num`, for j = 0..=k.
-fn word_counts(a: &OrthogonalArray) -> Vec<Num> {
-    let g = group(a);
-    let n = a.runs();
-    let hist = distance_distribution(&g, n);
-    let mut cur: Vec<Num> = hist.iter().map(|&c| Num::from_int(c as i128)).collect();
-    let dims: Vec<usize> = g.groups.iter().map(|&(_, k)| k + 1).collect();
-    let mut stride = 1;
-    for (gi, &(s, k)) in g.groups.iter().enumerate() {
-        let kr = krawtchouk(k, s);
-        let d = dims[gi];
-        let mut next = vec![Num::zero(); cur.len()];
-        for base in 0..cur.len() {
-            if (base / stride) % d != 0 {
-                continue;
-            }
-            for j in 0..d {
-                let mut acc = Num::zero();
-                for x in 0..d {
-                    let v = &cur[base + x * stride];
-                    if v.exact == Some(0) {
-                        continue;
-                    }
-                    acc.add_product(&kr[j][x], v);
-                }
-                next[base + j * stride] = acc;
+/// Multiplies two polynomials in the word length (coefficient j = order j).
+fn convolve(p: &[BigInt], q: &[BigInt]) -> Vec<BigInt> {
+    let mut out = vec![BigInt::zero(); p.len() + q.len() - 1];
+    for (i, a) in p.iter().enumerate() {
+        if a.is_zero() {
+            continue;
+        }
+        for (j, b) in q.iter().enumerate() {
+            if !b.is_zero() {
+                out[i + j] += a * b;
             }
         }
-        cur = next;
-        stride *= d;
-    }
-    // Collapse the j-vectors by total order.
-    let k = a.columns();
-    let mut out = vec![Num::zero(); k + 1];
-    let one = Num::from_int(1);
-    for (idx, v) in cur.iter().enumerate() {
-        let mut rem = idx;
-        let mut order = 0;
-        for &d in &dims {
-            order += rem % d;
-            rem /= d;
-        }
-        out[order].add_product(v, &one);
     }
     out
 }
 
-/// The generalized word-length pattern `[A_0 = 1, A_1, ..., A_k]` (Xu & Wu 2001).
-pub fn gwlp(a: &OrthogonalArray) -> Vec<f64> {
-    let n2 = (a.runs() as f64).powi(2);
-    word_counts(a)
-        .iter()
-        .map(|w| w.exact.map_or(w.value(), |e| e as f64) / n2)
-        .collect()
-}
-
-/// The strength t: the largest t with A_1 = ... = A_t = 0, decided exactly; where an order does
-/// not fit exact arithmetic the answer falls back to counting level combinations.
-pub fn strength(a: &OrthogonalArray) -> usize {
-    let w = word_counts(a);
-    for (j, wj) in w.iter().enumerate().skip(1) {
-        match wj.exact {
-            Some(0) => continue,
-            Some(_) => return j - 1,
-            None => {
-                return (j..=a.columns())
-                    .take_while(|&t| super::properties::has_strength_by_counting(a, t))
-                    .last()
-                    .unwrap_or(j - 1)
-            }
+/// The word counts N^2 * A_j, exactly, for j = 0..=k.
+fn word_counts(a: &OrthogonalArray) -> Vec<BigInt> {
+    let g = group(a);
+    let hist = distance_distribution(&g, a.runs());
+    let dims: Vec<usize> = g.groups.iter().map(|&(_, k)| k + 1).collect();
+    let mut cache: HashMap<(usize, usize), Vec<BigInt>> = HashMap::new();
+    let mut out = vec![BigInt::zero(); a.columns() + 1];
+    for (idx, &count) in hist.iter().enumerate() {
+        if count == 0 {
+            continue;
+        }
+        let mut rem = idx;
+        let mut poly = vec![BigInt::from(count)];
+        for (gi, &(s, k)) in g.groups.iter().enumerate() {
+            let d = rem % dims[gi];
+            rem /= dims[gi];
+            let col = cache
+                .entry((gi, d))
+                .or_insert_with(|| krawtchouk_column(k, s, d));
+            poly = convolve(&poly, col);
+        }
+        for (j, v) in poly.into_iter().enumerate() {
+            out[j] += v;
         }
     }
-    a.columns()
+    out
+}
+
+/// The generalized word-length pattern `[A_0 = 1, A_1, ..., A_k]` (Xu & Wu 2001), each value
+/// rounded from the exact rational (see [`Gwlp`] for the exact values).
+pub fn gwlp(a: &OrthogonalArray) -> Vec<f64> {
+    Gwlp::of(a).values()
+}
+
+/// The strength t: the largest t with A_1 = ... = A_t = 0, decided exactly.
+pub fn strength(a: &OrthogonalArray) -> usize {
+    Gwlp::of(a).strength()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn ints(v: &[BigInt]) -> Vec<i64> {
+        v.iter().map(|b| b.to_i64().unwrap()).collect()
+    }
+
     #[test]
     fn krawtchouk_small_values_by_hand() {
         // P_1(x; k, s) = (s-1)(k-x) - x; for k = 4, s = 3: P_1(0) = 8, P_1(1) = 5, P_1(4) = -4.
-        let k = krawtchouk(4, 3);
-        assert_eq!(k[1][0].exact, Some(8));
-        assert_eq!(k[1][1].exact, Some(5));
-        assert_eq!(k[1][4].exact, Some(-4));
+        assert_eq!(ints(&krawtchouk_column(4, 3, 0))[1], 8);
+        assert_eq!(ints(&krawtchouk_column(4, 3, 1))[1], 5);
+        assert_eq!(ints(&krawtchouk_column(4, 3, 4))[1], -4);
         // P_0 = 1 everywhere.
-        assert!(k[0].iter().all(|v| v.exact == Some(1)));
+        assert!((0..=4).all(|x| ints(&krawtchouk_column(4, 3, x))[0] == 1));
         // P_2(x; k, s) = sum_l (-1)^l (s-1)^(2-l) C(x,l) C(k-x,2-l); k=4, s=3, x=1:
         // 4 * C(3,2) - 2 * 1 * 3 + 0 = 12 - 6 = 6.
-        assert_eq!(k[2][1].exact, Some(6));
+        assert_eq!(ints(&krawtchouk_column(4, 3, 1))[2], 6);
         // P_4(4; 4, 3) = (-1)^4 C(4,4) = 1.
-        assert_eq!(k[4][4].exact, Some(1));
+        assert_eq!(ints(&krawtchouk_column(4, 3, 4))[4], 1);
+        // At x = 0, P_j = C(k, j) (s-1)^j: k = 4, s = 3 gives 1, 8, 24, 32, 16.
+        assert_eq!(ints(&krawtchouk_column(4, 3, 0)), vec![1, 8, 24, 32, 16]);
     }
 
     #[test]
@@ -320,6 +295,7 @@ mod tests {
         let a = OrthogonalArray::new("2^2", vec![2, 2], vec![0, 0, 0, 1, 1, 0, 1, 1]).unwrap();
         assert_eq!(gwlp(&a), vec![1.0, 0.0, 0.0]);
         assert_eq!(strength(&a), 2);
+        assert_eq!(Gwlp::of(&a).resolution(), None);
     }
 
     #[test]
@@ -328,5 +304,30 @@ mod tests {
         let a = OrthogonalArray::new("dup", vec![2, 2], vec![0, 0, 1, 1]).unwrap();
         assert_eq!(gwlp(&a), vec![1.0, 0.0, 1.0]);
         assert_eq!(strength(&a), 1);
+        assert_eq!(Gwlp::of(&a).resolution(), Some(2));
+    }
+
+    #[test]
+    fn half_fraction_has_one_word_of_length_three() {
+        // 2^(3-1) with C = AB (levels 0/1 and C = A xor B): defining relation I = ABC, so
+        // A_3 = 1 and the rest 0; resolution III, strength 2.
+        let a = OrthogonalArray::new(
+            "2^(3-1)",
+            vec![2, 2, 2],
+            vec![0, 0, 0, 0, 1, 1, 1, 0, 1, 1, 1, 0],
+        )
+        .unwrap();
+        let g = Gwlp::of(&a);
+        assert_eq!(g.exact_strings(), vec!["1", "0", "0", "1"]);
+        assert_eq!((g.strength(), g.resolution()), (2, Some(3)));
+    }
+
+    #[test]
+    fn fractional_values_are_exact_rationals() {
+        // One 3-level column with levels 0, 0, 1 (unbalanced, N = 3): A_1 = (1/N^2) sum over
+        // ordered pairs of P_1(d; 1, 3) = (9 pairs: d = 0 for 5 of them, d = 1 for 4) gives
+        // (5 * 2 + 4 * (-1)) / 9 = 6/9 = 2/3.
+        let a = OrthogonalArray::new("u", vec![3], vec![0, 0, 1]).unwrap();
+        assert_eq!(Gwlp::of(&a).exact_strings(), vec!["1", "2/3"]);
     }
 }

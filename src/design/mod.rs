@@ -14,7 +14,13 @@
 //! - [`interaction::table`]`(&array)`: which columns carry the interaction of two columns.
 //! - [`assign::plan`]`(&factors, &interactions) -> Result<Assignment, DesignError>`: the smallest
 //!   array that fits, the column of each factor and the error columns.
+//! - [`assign::plan_with`]: the same with an override (`--array NAME|full|auto`) and the list of
+//!   designs that fit (runs, balance, D-efficiency); [`candidates`] holds the arrays it weighs.
 //! - [`runsheet::RunSheet::build`]: real values, replicates, blocks and a seeded random order.
+//! - [`fractional`]: regular 2^(k-p) fractions, minimum aberration, aliases, blocks, fold-over.
+//! - [`rsm`]: central composite and Box-Behnken designs, the second-order fit and its
+//!   stationary point. [`dsd`]: definitive screening designs. [`optimal`]: D-/I-optimal exact
+//!   designs from a candidate set with exclusions. [`power`]: power of a two-level contrast.
 //!
 //! ```
 //! use ricochet::design::{assign, catalogue, runsheet};
@@ -32,13 +38,19 @@
 
 pub mod array;
 pub mod assign;
+pub mod candidates;
 pub mod catalogue;
 pub mod construct;
 pub mod csv;
+pub mod dsd;
+pub mod fractional;
 pub mod galois;
 pub mod gwlp;
 pub mod interaction;
+pub mod optimal;
+pub mod power;
 pub mod properties;
+pub mod rsm;
 pub mod runsheet;
 
 pub use array::OrthogonalArray;

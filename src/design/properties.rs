@@ -1,8 +1,9 @@
 //! Properties of any array (catalogue, constructed or read from a user's file): strength, balance,
 //! pairwise orthogonality, GWLP, resolution, main-effects D-efficiency and distinct runs.
 //!
-//! Strength and GWLP come from the distance distribution (see [`super::gwlp`]); the counting check
-//! [`has_strength_by_counting`] is the independent brute-force definition used by the tests.
+//! Strength, resolution and GWLP come exactly from the distance distribution (see [`super::gwlp`],
+//! computed once per call); the counting check [`has_strength_by_counting`] is the independent
+//! brute-force definition used by the tests. This module uses `gwlp`; `gwlp` uses nothing here.
 
 use super::array::OrthogonalArray;
 use super::gwlp;
@@ -28,9 +29,11 @@ pub struct Properties {
     pub orthogonal: bool,
     /// 1-based pairs of columns that are not orthogonal.
     pub non_orthogonal_pairs: Vec<(usize, usize)>,
-    /// Generalized word-length pattern, A_0 = 1 first (Xu & Wu 2001).
+    /// Generalized word-length pattern, A_0 = 1 first (Xu & Wu 2001), rounded from the exact values.
     pub gwlp: Vec<f64>,
-    /// Resolution: the smallest j >= 1 with A_j > 0 (absent when every A_j is 0).
+    /// The same pattern exactly, each A_j as `p` or `p/q`.
+    pub gwlp_exact: Vec<String>,
+    /// Resolution: the smallest j >= 1 with A_j > 0, decided exactly (absent when every A_j is 0).
     pub resolution: Option<usize>,
     /// Main-effects D-efficiency with orthonormal (Helmert) contrasts, 1 for an orthogonal array.
     pub d_efficiency: f64,
@@ -170,12 +173,17 @@ pub fn main_effects_matrix(a: &OrthogonalArray) -> DMatrix<f64> {
 /// Main-effects D-efficiency `det(X'X / N)^(1/p)`, through the QR factor of X (no normal
 /// equations): `det(X'X) = prod R_ii^2`. Zero when the model is not estimable (p > N or rank loss).
 pub fn d_efficiency(a: &OrthogonalArray) -> f64 {
-    let x = main_effects_matrix(a);
+    d_efficiency_of(&main_effects_matrix(a))
+}
+
+/// D-efficiency `det(X'X / N)^(1/p)` of any model matrix X (N x p), through its QR factor;
+/// zero when p > N or X loses rank.
+pub fn d_efficiency_of(x: &DMatrix<f64>) -> f64 {
     let (n, p) = x.shape();
     if p > n {
         return 0.0;
     }
-    let r = x.qr().r();
+    let r = x.clone().qr().r();
     let mut log_sum = 0.0;
     for i in 0..p {
         let d = r[(i, i)].abs();
@@ -197,14 +205,13 @@ pub fn distinct_rows(a: &OrthogonalArray) -> usize {
 
 /// Computes every property. Pair and column lists are skipped (known empty) at strength >= 2.
 pub fn properties(a: &OrthogonalArray) -> Properties {
-    let g = gwlp::gwlp(a);
-    let strength = gwlp::strength(a);
+    let g = gwlp::Gwlp::of(a);
+    let strength = g.strength();
     let (unbalanced, pairs) = if strength >= 2 {
         (Vec::new(), Vec::new())
     } else {
         (unbalanced_columns(a), non_orthogonal_pairs(a))
     };
-    let scale = 1e-9 * g.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     Properties {
         runs: a.runs(),
         columns: a.columns(),
@@ -214,8 +221,9 @@ pub fn properties(a: &OrthogonalArray) -> Properties {
         unbalanced_columns: unbalanced,
         orthogonal: pairs.is_empty(),
         non_orthogonal_pairs: pairs,
-        resolution: g.iter().skip(1).position(|&v| v > scale).map(|j| j + 1),
-        gwlp: g,
+        resolution: g.resolution(),
+        gwlp: g.values(),
+        gwlp_exact: g.exact_strings(),
         d_efficiency: d_efficiency(a),
         distinct_rows: distinct_rows(a),
     }

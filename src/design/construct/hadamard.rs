@@ -1,7 +1,8 @@
 //! Two-level orthogonal arrays OA(N, N-1, 2, 2) from Hadamard matrices: Sylvester (N = 2^n),
 //! Paley I (N = q + 1, q = 3 mod 4), Paley II (N = 2(q + 1), q = 1 mod 4), doubling
 //! [[H, H], [H, -H]], and the cyclic generators published by Plackett & Burman (1946).
-//! Every N = 4m <= 100 except 92 is reached (92 needs a Williamson matrix, not built here).
+//! N = 2 and every N = 4m <= 256 except 92, 116, 156, 172, 184, 188, 232, 236 are reached
+//! (those need Williamson or other constructions, not built here); see [`supported_orders`].
 
 use super::{oa_name, Construction};
 use crate::design::{
@@ -39,24 +40,40 @@ pub fn method_for(n: usize) -> Option<HadamardMethod> {
     }
 }
 
-type Matrix = Vec<Vec<i8>>;
+pub(crate) type Matrix = Vec<Vec<i8>>;
 
-fn jacobsthal(f: &GaloisField) -> Matrix {
+/// The Jacobsthal matrix Q_ab = chi(b - a) of GF(q) (chi the quadratic character).
+pub(crate) fn jacobsthal(f: &GaloisField) -> Matrix {
     let q = f.order() as u8;
     (0..q)
         .map(|a| (0..q).map(|b| f.chi(f.sub(b, a))).collect())
         .collect()
 }
 
-fn hadamard_matrix(n: usize) -> Result<Matrix, DesignError> {
-    let err = || {
-        DesignError::Parameters {
+/// The orders N <= `limit` that [`method_for`] reaches.
+pub fn supported_orders(limit: usize) -> Vec<usize> {
+    (2..=limit).filter(|&n| method_for(n).is_some()).collect()
+}
+
+/// The error for an order no method reaches, listing what is reached (computed, not typed).
+fn unsupported(n: usize) -> DesignError {
+    let limit = 256;
+    let missing: Vec<String> = (1..=limit / 4)
+        .map(|m| 4 * m)
+        .filter(|&m| method_for(m).is_none())
+        .map(|m| m.to_string())
+        .collect();
+    DesignError::Parameters {
         construction: "hadamard".into(),
         detail: format!(
-            "no Sylvester, Paley or doubling construction for N = {n}; expected N = 2 or a multiple of 4 up to 100 other than 92"
+            "no Sylvester, Paley or doubling construction for N = {n}; expected N = 2 or a multiple of 4: up to {limit} every multiple of 4 except {}, and every power of 2",
+            missing.join(", ")
         ),
     }
-    };
+}
+
+fn hadamard_matrix(n: usize) -> Result<Matrix, DesignError> {
+    let err = || unsupported(n);
     match method_for(n).ok_or_else(err)? {
         HadamardMethod::Sylvester => Ok((0..n)
             .map(|i| {
@@ -220,6 +237,28 @@ mod tests {
             .filter(|&n| method_for(n).is_none())
             .collect();
         assert_eq!(missing, vec![92]);
+    }
+
+    #[test]
+    fn order_two_and_the_message_lists_what_is_reached() {
+        let a = Hadamard { runs: 2 }.build().unwrap();
+        assert_eq!((a.runs(), a.columns()), (2, 1));
+        assert!(supported_orders(8) == vec![2, 4, 8]);
+        let e = Hadamard { runs: 92 }.build().unwrap_err().to_string();
+        assert!(e.contains("except 92, 116,"), "{e}");
+        // Every order named as missing is really missing, every other multiple of 4 is reached.
+        let listed = e.split("except ").nth(1).unwrap();
+        let listed: Vec<usize> = listed
+            .split(", and every")
+            .next()
+            .unwrap()
+            .split(", ")
+            .map(|x| x.parse().unwrap())
+            .collect();
+        let reached = supported_orders(256);
+        for m in (4..=256).step_by(4) {
+            assert_eq!(reached.contains(&m), !listed.contains(&m), "{m}");
+        }
     }
 
     #[test]

@@ -4,15 +4,15 @@
 
 mod addelman;
 mod difference;
-mod hadamard;
+pub(crate) mod hadamard;
 mod polynomial;
 mod replacement;
 
 pub use addelman::AddelmanKempthorne;
 pub use difference::{DifferenceScheme, MixedSpec};
-pub use hadamard::{Hadamard, HadamardMethod, PlackettBurman};
+pub use hadamard::{supported_orders, Hadamard, HadamardMethod, PlackettBurman};
 pub use polynomial::{Bose, Bush, RaoHamming};
-pub use replacement::{ExpansiveReplacement, FourLevelGrouping};
+pub use replacement::{max_four_level, ExpansiveReplacement, FourLevelGrouping};
 
 use super::{array::OrthogonalArray, gwlp, DesignError};
 
@@ -24,10 +24,12 @@ pub trait Construction {
     fn strength(&self) -> usize;
     /// Builds the array without checking it.
     fn generate(&self) -> Result<OrthogonalArray, DesignError>;
-    /// Builds the array and checks that it has the promised strength.
+    /// Builds the array and checks that it has the promised strength (capped at the number of
+    /// columns: a one-column array such as Hadamard N = 2 has strength 1 at most).
     fn build(&self) -> Result<OrthogonalArray, DesignError> {
         let a = self.generate()?.with_name(self.name());
-        verify(a, self.strength())
+        let t = self.strength().min(a.columns());
+        verify(a, t)
     }
 }
 
@@ -45,8 +47,9 @@ pub fn verify(a: OrthogonalArray, t: usize) -> Result<OrthogonalArray, DesignErr
     }
 }
 
-/// `OA(N, spec, t)` naming used by the constructions.
+/// `OA(N, spec, t)` naming used by the constructions (t capped at the number of columns).
 pub(crate) fn oa_name(a_runs: usize, levels: &[u8], t: usize) -> String {
+    let t = t.min(levels.len());
     let tmp = OrthogonalArray::new("", levels.to_vec(), vec![0; levels.len()])
         .map(|a| a.level_spec())
         .unwrap_or_default();

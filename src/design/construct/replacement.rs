@@ -72,6 +72,17 @@ pub struct FourLevelGrouping {
     pub four_level: usize,
 }
 
+/// The most disjoint column triples (lines of PG(n-1, 2)) in 2^n runs: (2^n - 1)/3 for even n
+/// (a spread), (2^n - 5)/3 for odd n >= 3 (the largest partial spread, Beutelspacher 1975: for
+/// n = 3 any two lines of the Fano plane meet), 0 for n < 2.
+pub fn max_four_level(n: usize) -> usize {
+    match n {
+        0 | 1 => 0,
+        _ if n % 2 == 0 => ((1usize << n) - 1) / 3,
+        _ => ((1usize << n) - 5) / 3,
+    }
+}
+
 impl FourLevelGrouping {
     fn levels(&self) -> Vec<u8> {
         let two = (1usize << self.n) - 1 - 3 * self.four_level;
@@ -90,7 +101,7 @@ impl Construction for FourLevelGrouping {
     }
     fn generate(&self) -> Result<OrthogonalArray, DesignError> {
         let n = self.n;
-        let max_lines = ((1usize << n) - 1) / 3;
+        let max_lines = max_four_level(n);
         if !(2..=7).contains(&n) || self.four_level > max_lines {
             return Err(DesignError::Parameters {
                 construction: "replacement".into(),
