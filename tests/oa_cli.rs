@@ -262,15 +262,17 @@ fn design_plan_writes_a_reproducible_run_sheet() {
     ];
     let o = ricochet(&args);
     assert!(o.status.success(), "{}", stderr(&o));
+    // Issue 18: the 4 x 3 full factorial (12 runs, balanced) rather than L16(4^5) with a dummy
+    // level; twice replicated, 24 shots.
     assert!(
-        stdout(&o).contains("L16(4^5)") && stdout(&o).contains("column"),
+        stdout(&o).contains("full factorial 4x3") && stdout(&o).contains("column"),
         "{}",
         stdout(&o)
     );
     let first = std::fs::read_to_string(&out).unwrap();
     let lines: Vec<&str> = first.lines().collect();
     assert_eq!(lines[0], "run,block,replicate,std_order,nose,velocity_m_s");
-    assert_eq!(lines.len(), 1 + 32);
+    assert_eq!(lines.len(), 1 + 24);
     assert!(ricochet(&args).status.success());
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
     // JSON out and summary, with an interaction.
@@ -304,12 +306,14 @@ fn design_plan_writes_a_reproducible_run_sheet() {
 fn design_plan_says_when_nothing_fits() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.csv");
-    let levels = (1..=20)
+    // 30 x 30 x 30 levels: the full factorial (27000 runs) is beyond the candidates' 10000.
+    let levels = (1..=30)
         .map(|i| i.to_string())
         .collect::<Vec<_>>()
         .join(",");
     let fa = format!("a={levels}");
     let fb = format!("b={levels}");
+    let fc = format!("c={levels}");
     let o = ricochet(&[
         "design",
         "plan",
@@ -317,6 +321,8 @@ fn design_plan_says_when_nothing_fits() {
         &fa,
         "--factor",
         &fb,
+        "--factor",
+        &fc,
         "--interaction",
         "a:b",
         "--out",

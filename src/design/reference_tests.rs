@@ -251,3 +251,72 @@ proptest! {
         prop_assert!(g.iter().all(|&v| v > -1e-9));
     }
 }
+
+/// The weight distribution of the binary Hamming code of length n = 2^m - 1 (MacWilliams &
+/// Sloane, The Theory of Error-Correcting Codes, ch. 6 problem / eq.: W(x, y) =
+/// ((x + y)^n + n (x + y)^((n-1)/2) (x - y)^((n+1)/2)) / (n + 1)), as exact integers A_0..A_n.
+/// The defining words of the saturated 2^m-run two-level array are the Hamming codewords, so its
+/// GWLP is this distribution.
+fn hamming_weights(m: u32) -> Vec<num_bigint::BigInt> {
+    use num_bigint::BigInt;
+    let n = (1usize << m) - 1;
+    let binom = |a: usize, b: usize| -> BigInt {
+        if b > a {
+            return BigInt::from(0);
+        }
+        (0..b).fold(BigInt::from(1), |acc, i| acc * (a - i) / (i + 1))
+    };
+    let (h, h1) = ((n - 1) / 2, (n + 1) / 2);
+    (0..=n)
+        .map(|w| {
+            // Coefficient of y^w in (x+y)^n is C(n, w); in (x+y)^h (x-y)^h1 it is
+            // sum_i C(h, w-i) C(h1, i) (-1)^i.
+            let mut second = BigInt::from(0);
+            for i in 0..=w.min(h1) {
+                if w - i <= h {
+                    let t = binom(h, w - i) * binom(h1, i);
+                    second += if i % 2 == 0 { t } else { -t };
+                }
+            }
+            (binom(n, w) + second * n) / (n + 1)
+        })
+        .collect()
+}
+
+#[test]
+fn gwlp_is_exact_for_wide_two_level_arrays() {
+    // 128 runs, 127 columns and 1024 runs, 1023 columns: every A_j equals the Hamming weight
+    // distribution exactly (previously A_127 came out as -7.97e17 and orders past ~1000 as
+    // null); resolution 3; and the sum of all A_j is 2^k / N for an array of distinct runs.
+    for m in [7u32, 10] {
+        let a = RaoHamming {
+            q: 2,
+            n: m as usize,
+        }
+        .build()
+        .unwrap();
+        let g = gwlp::Gwlp::of(&a);
+        let want: Vec<String> = hamming_weights(m).iter().map(|w| w.to_string()).collect();
+        assert_eq!(g.exact_strings(), want, "2^{m} runs");
+        assert_eq!(g.resolution(), Some(3));
+        assert!(g.values().iter().all(|v| v.is_finite() && *v >= 0.0));
+        let total: num_rational::BigRational = g.exact().iter().sum();
+        let k = a.columns();
+        let expect = num_rational::BigRational::from_integer(
+            num_bigint::BigInt::from(2u8).pow(k as u32 - m),
+        );
+        assert_eq!(total, expect);
+    }
+}
+
+#[test]
+fn resolution_is_exact_on_l64_and_l81() {
+    // L64(2^63): A_3 = 63 * 62 / 6 = 651, resolution 3 (was reported as 8). L81(3^40): the
+    // ternary Hamming code [40, 36] has (3-1) * 130 * 4 = 1040 words of weight 3 counted as
+    // A_3 (each line of PG(3, 3) with 4 points gives C(4, 3) = 4 weight-3 supports, each with
+    // two non-zero codewords), resolution 3 (was 7).
+    let p = properties::properties(&catalogue::get("L64(2^63)").unwrap());
+    assert_eq!((p.resolution, p.gwlp_exact[3].as_str()), (Some(3), "651"));
+    let p = properties::properties(&catalogue::get("L81").unwrap());
+    assert_eq!((p.resolution, p.gwlp_exact[3].as_str()), (Some(3), "1040"));
+}
