@@ -7,7 +7,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use ricochet::model::{
-    self, critical, map, Material, ModelParams, Nose, Prepared, Projectile, ProjectileSpec, Target,
+    self, critical, map, validate, Material, ModelParams, Nose, Prepared, Projectile,
+    ProjectileSpec, Target,
 };
 use std::hint::black_box;
 use std::time::Instant;
@@ -72,6 +73,27 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
+    // The predictive part of a critical angle: the discrepancy's posterior (161 scatter values)
+    // and the predictive interval at the physics angle.
+    let params = ModelParams::default_calibrated();
+    let nose = Nose::from_name("conical").expect("nose");
+    c.bench_function(
+        "prediction (discrepancy fit + interval) conical 900 m/s",
+        |b| {
+            b.iter(|| {
+                validate::prediction(&params, &nose, black_box(900.0), Some(black_box(60.0)))
+                    .expect("prediction")
+            })
+        },
+    );
+    let t0 = Instant::now();
+    let v = validate::validate_files(&params, None, None).expect("validate");
+    println!(
+        "model validate: {} leave-one-out + {} hold-out rows in {:.2} s",
+        v.loo.len(),
+        v.holdout.len(),
+        t0.elapsed().as_secs_f64()
+    );
     let t0 = Instant::now();
     let cells = map::critical_map(
         &map::paper_noses(),

@@ -751,3 +751,181 @@ fn a_thin_slab_is_perforated_and_a_thick_one_is_not() {
     let thick = shot("800");
     assert_eq!(thick["outcome"], "embed", "{thick}");
 }
+
+#[test]
+fn model_validate_prints_the_contract_and_meets_its_targets() {
+    // Issue 12: leave-one-out over Table 1 and the Table 4 hold-out (the hemispherical and
+    // conical noses, which Table 1 does not have), the default set, no flags.
+    let j = json_of(&ricochet(&["model", "validate", "--format", "json"]));
+    let loo = j["loo"].as_array().unwrap();
+    assert_eq!(loo.len(), 6, "{j}");
+    for r in loo {
+        for k in [
+            "velocity_m_s",
+            "measured_deg",
+            "predicted_deg",
+            "sd_deg",
+            "low_deg",
+            "high_deg",
+        ] {
+            assert!(r[k].is_number(), "{k}: {r}");
+        }
+        assert!(r["nose"].is_string());
+        let (lo, p, hi) = (
+            r["low_deg"].as_f64().unwrap(),
+            r["predicted_deg"].as_f64().unwrap(),
+            r["high_deg"].as_f64().unwrap(),
+        );
+        assert!(
+            lo < p && p < hi && r["sd_deg"].as_f64().unwrap() > 0.0,
+            "{r}"
+        );
+    }
+    let holdout = j["holdout"].as_array().unwrap();
+    assert_eq!(holdout.len(), 6, "{j}");
+    for r in holdout {
+        let nose = r["nose"].as_str().unwrap();
+        assert!(nose == "hemispherical" || nose == "conical", "{r}");
+        for k in [
+            "velocity_m_s",
+            "range_low_deg",
+            "range_high_deg",
+            "predicted_deg",
+            "low_deg",
+            "high_deg",
+        ] {
+            assert!(r[k].is_number(), "{k}: {r}");
+        }
+    }
+    // The targets of issue 12 (computed here from the rows, not read from the summary fields).
+    let f = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    let rms = (loo
+        .iter()
+        .map(|r| (f(r, "measured_deg") - f(r, "predicted_deg")).powi(2))
+        .sum::<f64>()
+        / 6.0)
+        .sqrt();
+    assert!((rms - f(&j, "rms_deg")).abs() < 1e-9);
+    assert!(rms <= 3.0, "leave-one-out RMS {rms}");
+    let covered = loo
+        .iter()
+        .filter(|r| {
+            f(r, "low_deg") <= f(r, "measured_deg") && f(r, "measured_deg") <= f(r, "high_deg")
+        })
+        .count();
+    assert!((f(&j, "coverage") - covered as f64 / 6.0).abs() < 1e-12);
+    assert!(covered >= 5, "{covered} of 6 covered: {j}");
+    let overlap = holdout
+        .iter()
+        .filter(|r| {
+            f(r, "low_deg") <= f(r, "range_high_deg") && f(r, "range_low_deg") <= f(r, "high_deg")
+        })
+        .count();
+    assert!(overlap >= 5, "{overlap} of 6 overlapped: {j}");
+}
+
+#[test]
+fn model_validate_leave_one_out_does_not_see_the_left_out_row() {
+    // Moving one measured angle by 10 deg changes every other row's prediction and not its own:
+    // its own prediction is fitted without it.
+    let dir = tempfile::tempdir().unwrap();
+    let table = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/datasets/paper_table1_critical_angles.csv"
+    ))
+    .unwrap();
+    let moved = table.replace("ogive,925,64", "ogive,925,74");
+    assert_ne!(moved, table);
+    let a = dir.path().join("a.csv");
+    let b = dir.path().join("b.csv");
+    std::fs::write(&a, &table).unwrap();
+    std::fs::write(&b, &moved).unwrap();
+    let run = |p: &Path| {
+        json_of(&ricochet(&[
+            "model",
+            "validate",
+            "--data",
+            p.to_str().unwrap(),
+            "--format",
+            "json",
+        ]))
+    };
+    let (ja, jb) = (run(&a), run(&b));
+    for (ra, rb) in ja["loo"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(jb["loo"].as_array().unwrap())
+    {
+        let moved_row = ra["nose"] == "ogive" && ra["velocity_m_s"] == 925.0;
+        let (pa, pb) = (
+            ra["predicted_deg"].as_f64().unwrap(),
+            rb["predicted_deg"].as_f64().unwrap(),
+        );
+        if moved_row {
+            assert_eq!(pa, pb, "{ra} / {rb}");
+            assert_eq!(rb["measured_deg"], 74.0);
+        } else {
+            assert!((pa - pb).abs() > 1e-3, "{ra} / {rb}");
+        }
+    }
+}
+
+#[test]
+fn model_validate_names_a_bad_holdout_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("t4.csv");
+    std::fs::write(
+        &p,
+        "nose,velocity_m_s,low_deg,high_deg\nconical,900,57,abc\n",
+    )
+    .unwrap();
+    let out = ricochet(&["model", "validate", "--holdout", p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("t4.csv") && err.contains("line 2") && err.contains("high_deg"),
+        "{err}"
+    );
+}
+
+#[test]
+fn critical_angle_json_carries_the_prediction() {
+    let j = json_of(&ricochet(&[
+        "critical-angle",
+        "--nose",
+        "conical",
+        "--velocity-m-s",
+        "900",
+        "--format",
+        "json",
+    ]));
+    assert!(j["critical_obliquity_deg"].is_number(), "{j}");
+    let p = &j["prediction"];
+    let f = |k: &str| p[k].as_f64().unwrap_or_else(|| panic!("{k}: {j}"));
+    assert_eq!(f("level"), 0.95);
+    assert!(
+        f("low_deg") < f("mean_deg") && f("mean_deg") < f("high_deg"),
+        "{p}"
+    );
+    assert!(f("sd_deg") > 0.0);
+    // An interval of about +-1.96 sd (a mixture of normals over the scatter: close to it).
+    let half = 0.5 * (f("high_deg") - f("low_deg"));
+    assert!((half / f("sd_deg") - 1.96).abs() < 0.3, "{p}");
+    // A set without a discrepancy fit: null.
+    let dir = tempfile::tempdir().unwrap();
+    let bare = dir.path().join("bare.toml");
+    std::fs::write(&bare, "name = \"bare\"\n").unwrap();
+    let j = json_of(&ricochet(&[
+        "critical-angle",
+        "--nose",
+        "ogive",
+        "--velocity-m-s",
+        "900",
+        "--params",
+        bare.to_str().unwrap(),
+        "--format",
+        "json",
+    ]));
+    assert!(j["prediction"].is_null(), "{j}");
+}

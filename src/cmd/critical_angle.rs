@@ -6,6 +6,9 @@
 //! ricochet critical-angle --data SHOTS.csv --by nose,material [--link logit|probit]
 //! ```
 //! With `--data` the binary outcomes of measured shots are fitted instead (the data engine).
+//! `prediction` is the calibrated discrepancy's predictive mean, sd and interval of a measured
+//! critical angle (`{mean_deg, sd_deg, low_deg, high_deg, level}`; null when the parameter set
+//! has no `[discrepancy]` fit); `critical_obliquity_deg` is the physics model's alone.
 
 use super::simulate::{build, echo, model_err, print_record, ModelArgs};
 use super::{CliError, CmdResult, Format};
@@ -57,8 +60,12 @@ pub fn run(args: CriticalAngleArgs) -> CmdResult {
     })?;
     let (p, t, prm) = build(&args.model)?;
     let c = model::critical_angle(&p, &t, &prm, v).map_err(model_err)?;
+    // The calibrated discrepancy's predictive distribution (null without a fit in the set).
+    let prediction = model::validate::prediction(&prm, &p.nose, v, c.critical_obliquity_deg)
+        .map_err(model_err)?;
     let mut rows = vec![
         ("critical_obliquity_deg", json!(c.critical_obliquity_deg)),
+        ("prediction", json!(prediction)),
         ("bracket_deg", json!(c.bracket_deg)),
         ("velocity_m_s", json!(v)),
         ("monotone", json!(c.monotone)),

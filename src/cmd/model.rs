@@ -5,13 +5,20 @@
 //!     [--params START.toml] [--name NAME] [--max-evaluations 60]
 //! ricochet model map [--velocity-lo-m-s 600 --velocity-hi-m-s 1000 --velocities 41]
 //!     [--params P.toml] [--format table|json|csv|markdown]
+//! ricochet model validate [--params P.toml] [--data TABLE1.csv] [--holdout TABLE4.csv]
+//!     [--format table|json|csv|markdown]
 //! ```
+//! `validate` refits the set's discrepancy without each calibration row in turn (leave-one-out)
+//! and predicts it, and predicts the hold-out ranges (noses without calibration rows); by
+//! default over the paper's Tables 1 and 4.
 //! `map` runs 4 noses x 3 materials x the velocities on every core (rayon), shows a progress bar
 //! on stderr when it is a terminal, and prints its wall time on stderr.
 
 use super::simulate::{model_err, print_record};
 use super::{print_json, CliError, CmdResult, Format};
-use crate::model::{self, calibrate, map, Material, ModelParams, Target};
+use crate::model::{
+    self, calibrate, condition::load_params, map, validate, Material, ModelParams, Target,
+};
 use clap::{Args, Subcommand};
 use serde_json::json;
 use std::io::IsTerminal;
@@ -33,6 +40,42 @@ pub enum ModelAction {
     Calibrate(CalibrateArgs),
     /// Critical angles for every nose x material x velocity, with timing.
     Map(MapArgs),
+    /// Leave-one-out and hold-out check of the predictive intervals.
+    Validate(ValidateArgs),
+    /// Fit a set's calibrated discrepancy (predictive intervals) and save the set with it.
+    Discrepancy(DiscrepancyArgs),
+}
+
+/// `model discrepancy` arguments.
+#[derive(Debug, Clone, Args)]
+pub struct DiscrepancyArgs {
+    /// Measured critical angles (the anchors or Table 1 format).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Parameter set whose physics angles are used (default: the shipped default set).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Output parameter set (TOML): the input set with its `[discrepancy]` (re)fitted.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `model validate` arguments.
+#[derive(Debug, Clone, Args)]
+pub struct ValidateArgs {
+    /// Parameter set (default: the shipped default set).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Measured critical angles (the anchors or Table 1 format; default: the paper's Table 1).
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// Ranges of the critical angle (nose, velocity_m_s, low_deg, high_deg; default: the paper's
+    /// Table 4); the rows of noses without calibration data are the hold-out.
+    #[arg(long)]
+    pub holdout: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
 }
 
 /// `model calibrate` arguments.
@@ -88,7 +131,162 @@ pub fn run(args: ModelCmdArgs) -> CmdResult {
     match args.action {
         ModelAction::Calibrate(a) => run_calibrate(a),
         ModelAction::Map(a) => run_map(a),
+        ModelAction::Validate(a) => run_validate(a),
+        ModelAction::Discrepancy(a) => run_discrepancy(a),
     }
+}
+
+fn run_discrepancy(a: DiscrepancyArgs) -> CmdResult {
+    let data = calibrate::load_measurements(&a.data).map_err(model_err)?;
+    let params = load_params(a.params.as_deref()).map_err(model_err)?;
+    let mut inputs = vec![a.data.as_path()];
+    inputs.extend(a.params.as_deref());
+    crate::io::refuse_to_overwrite(&a.out, &inputs)?;
+    let fitted = validate::with_discrepancy(&params, &data).map_err(model_err)?;
+    let command = format!(
+        "ricochet {}",
+        std::env::args().skip(1).collect::<Vec<_>>().join(" ")
+    );
+    let mut text = format!("# Discrepancy fitted by: {command}\n");
+    text.push_str(&fitted.to_toml().map_err(model_err)?);
+    crate::io::write_atomic(&a.out, text.as_bytes())?;
+    eprintln!(
+        "saved {} with its discrepancy fitted on {} rows",
+        a.out.display(),
+        data.len()
+    );
+    Ok(())
+}
+
+fn run_validate(a: ValidateArgs) -> CmdResult {
+    let params = load_params(a.params.as_deref()).map_err(model_err)?;
+    let v = validate::validate_files(&params, a.data.as_deref(), a.holdout.as_deref())
+        .map_err(model_err)?;
+    if a.format == Format::Json {
+        return print_json(&v);
+    }
+    let f = |x: f64| format!("{x:.2}");
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for r in &v.loo {
+        rows.push(vec![
+            "loo".into(),
+            r.nose.clone(),
+            r.velocity_m_s.to_string(),
+            f(r.measured_deg),
+            String::new(),
+            f(r.physics_deg),
+            f(r.predicted_deg),
+            f(r.sd_deg),
+            f(r.low_deg),
+            f(r.high_deg),
+        ]);
+    }
+    for r in &v.holdout {
+        rows.push(vec![
+            "holdout".into(),
+            r.nose.clone(),
+            r.velocity_m_s.to_string(),
+            f(r.range_low_deg),
+            f(r.range_high_deg),
+            f(r.physics_deg),
+            f(r.predicted_deg),
+            String::new(),
+            f(r.low_deg),
+            f(r.high_deg),
+        ]);
+    }
+    let header = [
+        "set",
+        "nose",
+        "velocity_m_s",
+        "measured_or_low_deg",
+        "range_high_deg",
+        "physics_deg",
+        "predicted_deg",
+        "sd_deg",
+        "low_deg",
+        "high_deg",
+    ];
+    let summary = format!(
+        "leave-one-out RMS {:.2} deg, {} of {} inside their {:.0} % intervals; hold-out: {} of {} \
+         ranges overlapped; physics alone: RMS {:.2} deg, {} of {} hold-out cells within 2 deg \
+         (set {}, priors {})",
+        v.rms_deg,
+        v.loo_covered,
+        v.loo.len(),
+        100.0 * v.level,
+        v.holdout_overlap,
+        v.holdout.len(),
+        v.physics_rms_deg,
+        v.physics_holdout_within_2_deg,
+        v.holdout.len(),
+        v.params,
+        v.priors
+    );
+    match a.format {
+        Format::Csv => {
+            println!("{}", header.join(","));
+            for r in &v.loo {
+                println!(
+                    "loo,{},{},{},,{},{},{},{},{}",
+                    r.nose,
+                    r.velocity_m_s,
+                    r.measured_deg,
+                    r.physics_deg,
+                    r.predicted_deg,
+                    r.sd_deg,
+                    r.low_deg,
+                    r.high_deg
+                );
+            }
+            for r in &v.holdout {
+                println!(
+                    "holdout,{},{},{},{},{},{},,{},{}",
+                    r.nose,
+                    r.velocity_m_s,
+                    r.range_low_deg,
+                    r.range_high_deg,
+                    r.physics_deg,
+                    r.predicted_deg,
+                    r.low_deg,
+                    r.high_deg
+                );
+            }
+        }
+        Format::Markdown => {
+            println!("| {} |", header.join(" | "));
+            println!("|{}", "---|".repeat(header.len()));
+            for r in &rows {
+                println!("| {} |", r.join(" | "));
+            }
+            println!("\n{summary}");
+        }
+        _ => {
+            let widths: Vec<usize> = (0..header.len())
+                .map(|j| {
+                    rows.iter()
+                        .map(|r| r[j].len())
+                        .max()
+                        .unwrap_or(0)
+                        .max(header[j].len())
+                })
+                .collect();
+            let line = |cells: Vec<&str>| {
+                cells
+                    .iter()
+                    .zip(&widths)
+                    .map(|(c, w)| format!("{c:>w$}"))
+                    .collect::<Vec<_>>()
+                    .join("  ")
+            };
+            println!("{}", line(header.to_vec()));
+            for r in &rows {
+                println!("{}", line(r.iter().map(String::as_str).collect()));
+            }
+            println!("{summary}");
+        }
+    }
+    Ok(())
 }
 
 fn run_calibrate(a: CalibrateArgs) -> CmdResult {
@@ -247,18 +445,24 @@ fn run_map(a: MapArgs) -> CmdResult {
     match a.format {
         Format::Json => print_json(&cells),
         Format::Csv => {
-            println!("nose,material,velocity_m_s,critical_obliquity_deg,monotone");
+            println!(
+                "nose,material,velocity_m_s,critical_obliquity_deg,monotone,predicted_deg,\
+                 predicted_sd_deg,predicted_low_deg,predicted_high_deg"
+            );
+            let full = |x: Option<f64>| x.map(|x| x.to_string()).unwrap_or_default();
             for c in &cells {
+                let p = c.prediction.as_ref();
                 println!(
-                    "{},{},{},{},{}",
+                    "{},{},{},{},{},{},{},{},{}",
                     c.nose,
                     c.material,
                     c.critical.velocity_m_s,
-                    c.critical
-                        .critical_obliquity_deg
-                        .map(|x| x.to_string())
-                        .unwrap_or_default(),
-                    c.critical.monotone
+                    full(c.critical.critical_obliquity_deg),
+                    c.critical.monotone,
+                    full(p.map(|p| p.mean_deg)),
+                    full(p.map(|p| p.sd_deg)),
+                    full(p.map(|p| p.low_deg)),
+                    full(p.map(|p| p.high_deg)),
                 );
             }
             Ok(())

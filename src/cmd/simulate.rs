@@ -11,8 +11,8 @@
 
 use super::{print_json, CliError, CmdResult, Format};
 use crate::model::{
-    self, target::forrestal_s, FreeSurface, Material, ModelError, ModelParams, Nose, Projectile,
-    ProjectileSpec, Target,
+    self, condition::load_params, Condition, FreeSurface, ModelError, ModelParams, Projectile,
+    Target,
 };
 use clap::Args;
 use serde_json::{json, Value};
@@ -107,87 +107,42 @@ pub fn model_err(e: ModelError) -> CliError {
     }
 }
 
+impl ModelArgs {
+    /// The library's model condition these flags describe, at a velocity and obliquity.
+    pub fn condition(&self, velocity_m_s: f64, obliquity_deg: f64) -> Result<Condition, CliError> {
+        let free_surface = match &self.free_surface {
+            Some(fs) => Some(FreeSurface::from_name(fs).map_err(model_err)?),
+            None => None,
+        };
+        Ok(Condition {
+            nose: self.nose.clone(),
+            material: self.material.clone(),
+            velocity_m_s,
+            obliquity_deg,
+            diameter_mm: self.diameter_mm,
+            mass_g: self.mass_g,
+            length_mm: self.length_mm,
+            crh: self.crh,
+            cone_length_calibres: self.cone_length_calibres,
+            cone_half_angle_deg: self.cone_half_angle_deg,
+            target_fc_mpa: self.target_fc_mpa,
+            target_density_kg_m3: self.target_density_kg_m3,
+            target_s: self.target_s,
+            target_thickness_mm: self.target_thickness_mm,
+            friction: self.friction,
+            free_surface,
+            yaw_deg: self.yaw_deg,
+        })
+    }
+}
+
 /// Builds projectile, target and parameters from the shared flags.
 pub fn build(a: &ModelArgs) -> Result<(Projectile, Target, ModelParams), CliError> {
-    let mut nose = Nose::from_name(&a.nose).map_err(model_err)?;
-    // A shape flag for another nose, or both cone flags, would be silently ignored: refuse it.
-    let ogive = matches!(nose, Nose::Ogive { .. });
-    let cone = matches!(nose, Nose::Conical { .. });
-    if a.crh.is_some() && !ogive {
-        return Err(CliError::input(format!(
-            "--crh applies to an ogive nose, not to '{}'",
-            a.nose
-        )));
-    }
-    if (a.cone_length_calibres.is_some() || a.cone_half_angle_deg.is_some()) && !cone {
-        return Err(CliError::input(format!(
-            "--cone-length-calibres and --cone-half-angle-deg apply to a conical nose, not to '{}'",
-            a.nose
-        )));
-    }
-    if a.cone_length_calibres.is_some() && a.cone_half_angle_deg.is_some() {
-        return Err(CliError::input(
-            "--cone-length-calibres and --cone-half-angle-deg both set the cone: give one",
-        ));
-    }
-    match nose {
-        Nose::Ogive { .. } => {
-            if let Some(c) = a.crh {
-                nose = nose.with_psi(c);
-            }
-        }
-        Nose::Conical { .. } => {
-            if let Some(h) = a.cone_half_angle_deg {
-                nose = Nose::cone_from_half_angle_deg(h).map_err(model_err)?;
-            }
-            if let Some(l) = a.cone_length_calibres {
-                nose = nose.with_psi(l);
-            }
-        }
-        _ => {}
-    }
-    let material = Material::from_name(&a.material).map_err(model_err)?;
-    let spec = ProjectileSpec {
-        nose,
-        material,
-        diameter_m: a
-            .diameter_mm
-            .map(|d| d / 1e3)
-            .unwrap_or(model::geometry::PAPER_DIAMETER_M),
-        mass_kg: a.mass_g.map(|g| g / 1e3),
-        length_m: a.length_mm.map(|l| l / 1e3),
-        cg_from_tip_m: None,
-    };
-    let projectile = Projectile::new(&spec).map_err(model_err)?;
-    let mut target = Target::c40();
-    if let Some(fc) = a.target_fc_mpa {
-        target.fc_pa = fc * 1e6;
-        target.s = forrestal_s(target.fc_pa);
-    }
-    if let Some(rho) = a.target_density_kg_m3 {
-        target.density_kg_m3 = rho;
-    }
-    if let Some(s) = a.target_s {
-        target.s = s;
-    }
-    if let Some(t) = a.target_thickness_mm {
-        target.thickness_m = Some(t / 1e3);
-    }
-    if let Some(mu) = a.friction {
-        target.friction = mu;
-    }
-    target.validate().map_err(model_err)?;
-    let mut params = match &a.params {
-        Some(p) => ModelParams::load(p).map_err(model_err)?,
-        None => ModelParams::default_calibrated(),
-    };
-    if let Some(fs) = &a.free_surface {
-        params.free_surface = FreeSurface::from_name(fs).map_err(model_err)?;
-    }
-    if let Some(y) = a.yaw_deg {
-        params.yaw_deg = y;
-    }
-    params.validate().map_err(model_err)?;
+    let c = a.condition(f64::NAN, 0.0)?;
+    let projectile = c.projectile().map_err(model_err)?;
+    let target = c.target().map_err(model_err)?;
+    let base = load_params(a.params.as_deref()).map_err(model_err)?;
+    let params = c.params(&base).map_err(model_err)?;
     Ok((projectile, target, params))
 }
 

@@ -5,6 +5,7 @@
 //! derivative-free simplex tolerates. Also reads the measured-angle CSV (the anchors format).
 
 use super::critical::search;
+use super::discrepancy::Discrepancy;
 use super::geometry::{Nose, Projectile, ProjectileSpec};
 use super::material::Material;
 use super::params::{ModelParams, Provenance, Residual, FITTABLE};
@@ -60,10 +61,12 @@ pub fn parse_measurements(text: &str, origin: &str) -> Result<Vec<Measurement>, 
         path: origin.to_string(),
         message: format!("line {line}: {msg}"),
     };
+    // Blank lines and `#` comment lines (the datasets/ files open with their source) are
+    // skipped; line numbers stay those of the file.
     let mut lines = text
         .lines()
         .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (_, header) = lines.next().ok_or_else(|| err(1, "empty file".into()))?;
     let cols: Vec<String> = split_csv(header)
         .into_iter()
@@ -224,14 +227,8 @@ pub struct Calibration {
     pub start_rms_deg: f64,
 }
 
-/// Fits `names` (from [`FITTABLE`]) to the data by Nelder-Mead, starting from `start`.
-pub fn calibrate(
-    data: &[Measurement],
-    start: &ModelParams,
-    names: &[String],
-    max_evaluations: usize,
-    command: &str,
-) -> Result<Calibration, ModelError> {
+/// The bounds of each name to fit (from [`FITTABLE`]); an unknown name or none is refused.
+pub fn fit_bounds(names: &[String]) -> Result<Vec<(f64, f64)>, ModelError> {
     let mut bounds = Vec::new();
     for n in names {
         let b = FITTABLE.iter().find(|(k, _, _)| k == n).ok_or_else(|| {
@@ -246,19 +243,40 @@ pub fn calibrate(
     if names.is_empty() {
         return Err(ModelError::Domain("--fit names no parameter".into()));
     }
-    let friction0 = data.first().map(|m| m.target.friction).unwrap_or(0.1);
-    let value_of = |p: &ModelParams, n: &str| {
-        if n == "friction" {
-            friction0
-        } else {
-            p.get(n).unwrap_or(0.0)
-        }
-    };
-    let apply = |u: &[f64]| -> (ModelParams, Option<f64>) {
-        let mut p = start.clone();
+    Ok(bounds)
+}
+
+/// The fitted parameters mapped to the unit cube over their bounds, and back onto a set.
+struct Scaling<'a> {
+    start: &'a ModelParams,
+    names: &'a [String],
+    bounds: Vec<(f64, f64)>,
+    friction0: f64,
+}
+
+impl Scaling<'_> {
+    /// The starting point in unit coordinates.
+    fn start_point(&self) -> Vec<f64> {
+        self.names
+            .iter()
+            .zip(&self.bounds)
+            .map(|(n, (lo, hi))| {
+                let v = if n == "friction" {
+                    self.friction0
+                } else {
+                    self.start.get(n).unwrap_or(0.0)
+                };
+                ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
+            })
+            .collect()
+    }
+
+    /// The set (and friction, when fitted) at unit coordinates `u`, clamped to the bounds.
+    fn apply(&self, u: &[f64]) -> (ModelParams, Option<f64>) {
+        let mut p = self.start.clone();
         let mut mu = None;
-        for (k, n) in names.iter().enumerate() {
-            let (lo, hi) = bounds[k];
+        for (k, n) in self.names.iter().enumerate() {
+            let (lo, hi) = self.bounds[k];
             let v = lo + (hi - lo) * u[k].clamp(0.0, 1.0);
             if n == "friction" {
                 mu = Some(v);
@@ -267,24 +285,31 @@ pub fn calibrate(
             }
         }
         (p, mu)
-    };
+    }
+}
+
+/// A minimum found by [`nelder_mead`].
+struct Simplex {
+    best: Vec<f64>,
+    start_value: f64,
+    evaluations: usize,
+}
+
+/// Nelder-Mead (Lagarias et al. 1998: reflection 1, expansion 2, contraction 1/2, shrink 1/2)
+/// on the unit cube (points clamped into it), from `x0` with a first simplex 0.25 along each
+/// axis, until the simplex is small (or flat once fairly small) or `max_evaluations` is spent
+/// (the step in progress is finished).
+fn nelder_mead(
+    objective: impl Fn(&[f64]) -> Result<f64, ModelError>,
+    x0: Vec<f64>,
+    max_evaluations: usize,
+) -> Result<Simplex, ModelError> {
     let evals = std::cell::Cell::new(0usize);
-    let objective = |u: &[f64]| -> Result<f64, ModelError> {
+    let f = |x: &[f64]| {
         evals.set(evals.get() + 1);
-        let (p, mu) = apply(u);
-        let angles = model_angles(data, &p, mu)?;
-        Ok(angles
-            .iter()
-            .zip(data)
-            .map(|(a, m)| (a - m.critical_deg).powi(2))
-            .sum())
+        objective(x)
     };
-    let k = names.len();
-    let x0: Vec<f64> = names
-        .iter()
-        .zip(&bounds)
-        .map(|(n, (lo, hi))| ((value_of(start, n) - lo) / (hi - lo)).clamp(0.0, 1.0))
-        .collect();
+    let k = x0.len();
     let mut simplex: Vec<Vec<f64>> = vec![x0.clone()];
     for j in 0..k {
         let mut x = x0.clone();
@@ -297,9 +322,9 @@ pub fn calibrate(
     }
     let mut fvals = Vec::with_capacity(k + 1);
     for x in &simplex {
-        fvals.push(objective(x)?);
+        fvals.push(f(x)?);
     }
-    let start_rms_deg = (fvals[0] / data.len().max(1) as f64).sqrt();
+    let start_value = fvals[0];
     let clamp = |x: Vec<f64>| -> Vec<f64> { x.into_iter().map(|v| v.clamp(0.0, 1.0)).collect() };
     while evals.get() < max_evaluations {
         let mut order: Vec<usize> = (0..=k).collect();
@@ -328,10 +353,10 @@ pub fn calibrate(
             )
         };
         let xr = along(-1.0);
-        let fr = objective(&xr)?;
+        let fr = f(&xr)?;
         if fr < fvals[0] {
             let xe = along(-2.0);
-            let fe = objective(&xe)?;
+            let fe = f(&xe)?;
             if fe < fr {
                 simplex[k] = xe;
                 fvals[k] = fe;
@@ -346,15 +371,12 @@ pub fn calibrate(
             fvals[k] = fr;
             continue;
         }
-        let (xc, fc) = if fr < fvals[k] {
-            let x = along(-0.5);
-            let f = objective(&x)?;
-            (x, f)
+        let xc = if fr < fvals[k] {
+            along(-0.5)
         } else {
-            let x = along(0.5);
-            let f = objective(&x)?;
-            (x, f)
+            along(0.5)
         };
+        let fc = f(&xc)?;
         if fc < fvals[k].min(fr) {
             simplex[k] = xc;
             fvals[k] = fc;
@@ -364,19 +386,25 @@ pub fn calibrate(
             let x: Vec<f64> = (0..k)
                 .map(|j| simplex[0][j] + 0.5 * (simplex[i][j] - simplex[0][j]))
                 .collect();
-            fvals[i] = objective(&x)?;
+            fvals[i] = f(&x)?;
             simplex[i] = x;
         }
     }
     let best = (0..=k)
         .min_by(|&a, &b| fvals[a].total_cmp(&fvals[b]))
         .unwrap_or(0);
-    let evals = evals.get();
-    let (mut params, friction) = apply(&simplex[best]);
-    let angles = model_angles(data, &params, friction)?;
+    Ok(Simplex {
+        best: simplex.swap_remove(best),
+        start_value,
+        evaluations: evals.get(),
+    })
+}
+
+/// The residual rows of model angles against the measurements, and their RMS, deg.
+pub fn residuals(data: &[Measurement], angles: &[f64]) -> (Vec<Residual>, f64) {
     let residuals: Vec<Residual> = data
         .iter()
-        .zip(&angles)
+        .zip(angles)
         .map(|(m, a)| Residual {
             nose: m.spec.nose.name().to_string(),
             velocity_m_s: m.velocity_m_s,
@@ -390,11 +418,48 @@ pub fn calibrate(
         .sum::<f64>()
         / residuals.len() as f64)
         .sqrt();
+    (residuals, rms)
+}
+
+/// Fits `names` (from [`FITTABLE`]) to the data by Nelder-Mead, starting from `start`.
+pub fn calibrate(
+    data: &[Measurement],
+    start: &ModelParams,
+    names: &[String],
+    max_evaluations: usize,
+    command: &str,
+) -> Result<Calibration, ModelError> {
+    let scaling = Scaling {
+        start,
+        names,
+        bounds: fit_bounds(names)?,
+        friction0: data.first().map(|m| m.target.friction).unwrap_or(0.1),
+    };
+    let objective = |u: &[f64]| -> Result<f64, ModelError> {
+        let (p, mu) = scaling.apply(u);
+        let angles = model_angles(data, &p, mu)?;
+        Ok(angles
+            .iter()
+            .zip(data)
+            .map(|(a, m)| (a - m.critical_deg).powi(2))
+            .sum())
+    };
+    let fit = nelder_mead(objective, scaling.start_point(), max_evaluations)?;
+    let start_rms_deg = (fit.start_value / data.len().max(1) as f64).sqrt();
+    let (mut params, friction) = scaling.apply(&fit.best);
+    let angles = model_angles(data, &params, friction)?;
+    let (residuals, rms) = residuals(data, &angles);
+    // The discrepancy is refitted on the new physics angles (the start set's priors kept).
+    params.discrepancy = Some(Discrepancy {
+        data: residuals.clone(),
+        ..start.discrepancy.clone().unwrap_or_default()
+    });
     params.provenance = Provenance {
         command: command.to_string(),
         method: format!(
             "Nelder-Mead (1, 2, 1/2, 1/2) on the sum of squared critical-angle residuals, \
-             parameters scaled to their bounds, {evals} evaluations"
+             parameters scaled to their bounds, {} evaluations",
+            fit.evaluations
         ),
         fitted: names.to_vec(),
         rms_deg: rms,
@@ -404,7 +469,7 @@ pub fn calibrate(
         params,
         friction,
         rms_deg: rms,
-        evaluations: evals,
+        evaluations: fit.evaluations,
         start_rms_deg,
     })
 }

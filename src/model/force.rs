@@ -7,18 +7,12 @@
 //! nothing.
 
 use super::geometry::Projectile;
+pub use super::params::LI_CHEN_ELEMENT_RAMP_CALIBRES;
 use super::params::{FreeSurface, ModelParams, SpallVelocityLaw, StressLaw};
+pub use super::smooth::smoothstep;
 use super::surface::{Ring, Surface};
 use super::target::Target;
 use super::tunnel::{Head, Tunnel};
-
-/// C1 smooth step: 0 for x <= 0, 1 for x >= 1, 3x^2 - 2x^3 between.
-#[inline]
-pub fn smoothstep(x: f64) -> f64 {
-    // Branch-free: at the clamped ends the polynomial gives exactly 0 and 1.
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
-}
 
 /// Elements of a ring that [`ForceLaw::eval`] computes side by side, branch-free, before adding
 /// their contributions in element order.
@@ -104,11 +98,6 @@ pub fn superposed_stress_fraction(cos_a: f64, r: f64, nu: f64) -> f64 {
     let root = (1.0 + r * r + 2.0 * r * cos4a).max(0.0).sqrt();
     ((1.0 + r + (1.0 - 2.0 * nu) * root) / (2.0 * (1.0 - nu))).clamp(0.0, 1.0)
 }
-
-/// Default ramp of `free_surface = "ramp"`, calibres of each element's own depth: Li & Chen's
-/// crater as a differential-area law. The nose's elements lie up to H/d behind the tip, so the
-/// whole nose bears the full tunnel stress exactly when the tip is at k d = (0.707 + H/d) d.
-pub const LI_CHEN_ELEMENT_RAMP_CALIBRES: f64 = 0.707;
 
 /// Depth of Li & Chen's crater, k = 0.707 + H/d, in calibres.
 pub fn li_chen_k(p: &Projectile) -> f64 {

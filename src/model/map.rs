@@ -1,7 +1,9 @@
 //! The critical-angle map: every nose x material x velocity, in parallel with rayon, with a
-//! progress callback (the CLI puts an indicatif bar on it). Owns no printing.
+//! progress callback (the CLI puts an indicatif bar on it), each cell with the calibrated
+//! discrepancy's prediction when the set has one. Owns no printing.
 
 use super::critical::{search, CriticalAngle};
+use super::discrepancy::Prediction;
 use super::geometry::{Nose, Projectile, ProjectileSpec};
 use super::material::Material;
 use super::params::ModelParams;
@@ -20,6 +22,9 @@ pub struct MapCell {
     pub material: String,
     /// Critical angle result.
     pub critical: CriticalAngle,
+    /// Predictive distribution of a measured critical angle (None without a discrepancy fit in
+    /// the set, or without a physics angle).
+    pub prediction: Option<Prediction>,
 }
 
 /// The paper's four noses with the default shape parameters.
@@ -62,6 +67,11 @@ pub fn critical_map(
             preps.push(Prepared::new(&p, target, params)?);
         }
     }
+    // The discrepancy's posterior once for the whole map.
+    let fit = match &params.discrepancy {
+        Some(d) => Some(d.fit(&d.data)?),
+        None => None,
+    };
     let jobs: Vec<(usize, f64)> = (0..preps.len())
         .flat_map(|i| velocities_m_s.iter().map(move |&v| (i, v)))
         .collect();
@@ -70,10 +80,18 @@ pub fn critical_map(
             let prep = &preps[i];
             let c = search(prep, v);
             progress();
-            c.map(|critical| MapCell {
-                nose: prep.projectile.nose.name().to_string(),
-                material: prep.projectile.material.name.to_string(),
-                critical,
+            c.map(|critical| {
+                let nose = prep.projectile.nose.name();
+                let prediction = match (&fit, critical.critical_obliquity_deg) {
+                    (Some(f), Some(a)) => Some(f.predict(nose, v, a)),
+                    _ => None,
+                };
+                MapCell {
+                    nose: nose.to_string(),
+                    material: prep.projectile.material.name.to_string(),
+                    critical,
+                    prediction,
+                }
             })
         })
         .collect()

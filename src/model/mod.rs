@@ -25,22 +25,29 @@
 //! toward the free surface.
 
 pub mod calibrate;
+pub mod condition;
 pub mod critical;
+pub mod discrepancy;
 pub mod force;
 pub mod geometry;
 pub mod integrate;
 pub mod map;
 pub mod material;
 pub mod params;
+pub mod prepared;
+pub mod shot;
+pub mod smooth;
 pub mod surface;
 pub mod target;
 pub mod trajectory;
 pub mod tunnel;
+pub mod validate;
 pub mod validity;
 
 #[cfg(test)]
 mod acceptance;
 
+pub use condition::Condition;
 pub use critical::CriticalAngle;
 pub use geometry::{Nose, Projectile, ProjectileSpec};
 pub use material::Material;

@@ -2,6 +2,7 @@
 //! tolerances and critical-angle search settings, as one serde (TOML) struct. Owns the shipped
 //! default set (calibrated on the paper's Table 1) and the names calibration may fit.
 
+use super::discrepancy::Discrepancy;
 use super::ModelError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -212,6 +213,8 @@ pub struct ModelParams {
     pub tol_deg: f64,
     /// How the set was made (empty for hand-written sets).
     pub provenance: Provenance,
+    /// The calibrated discrepancy of the critical angle (predictive intervals); None: no fit.
+    pub discrepancy: Option<Discrepancy>,
 }
 
 impl Default for ModelParams {
@@ -241,6 +244,11 @@ fn key_line(text: &str, message: &str) -> Option<usize> {
         })
         .map(|i| i + 1)
 }
+
+/// Default ramp of `free_surface = "ramp"`, calibres of each element's own depth: Li & Chen's
+/// crater as a differential-area law. The nose's elements lie up to H/d behind the tip, so the
+/// whole nose bears the full tunnel stress exactly when the tip is at k d = (0.707 + H/d) d.
+pub const LI_CHEN_ELEMENT_RAMP_CALIBRES: f64 = 0.707;
 
 /// The shipped default parameter set (calibrated on Table 1), embedded at build time.
 const DEFAULT_PARAMS_TOML: &str = include_str!("../../params/default.toml");
@@ -300,6 +308,7 @@ impl ModelParams {
             scan_step_deg: 5.0,
             tol_deg: 0.1,
             provenance: Provenance::default(),
+            discrepancy: None,
         }
     }
 
@@ -441,6 +450,9 @@ impl ModelParams {
                 self.yaw_deg
             )));
         }
+        if let Some(d) = &self.discrepancy {
+            d.validate()?;
+        }
         if !(0.0 <= self.scan_lo_deg
             && self.scan_lo_deg < self.scan_hi_deg
             && self.scan_hi_deg < 90.0)
@@ -463,7 +475,7 @@ impl ModelParams {
             "spall_velocity_exponent" => self.spall_velocity_exponent,
             "ramp_depth" => self
                 .ramp_depth_calibres
-                .unwrap_or(super::force::LI_CHEN_ELEMENT_RAMP_CALIBRES),
+                .unwrap_or(LI_CHEN_ELEMENT_RAMP_CALIBRES),
             "pulse_length" => self.pulse_length_factor,
             "shank_static_factor" => self.shank_static_factor,
             "inertial_coefficient" => self.inertial_coefficient,

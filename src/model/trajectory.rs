@@ -7,164 +7,253 @@
 //! falls below `v_stop_m_s`, a perforation when the whole body leaves the rear face of a slab.
 //! After a ricochet decision the flight is followed until the whole body is above the surface,
 //! to report the exit velocity and angle.
+//!
+//! Split as argmin splits a solver from its executor: [`Flight`] holds what the events need and
+//! judges one accepted step ([`Flight::after_step`]) and the caps before the next
+//! ([`Flight::before_step`]); [`Prepared::shot`] is the driver that steps the integrator, tells
+//! the observers (the tunnel's shoulder path, the trajectory recorder) and stops on an
+//! [`Ending`]; the validity checks run once on the ending ([`Prepared::finish`]).
 
-use super::force::{li_chen_k, spall_layer_depth_m, ForceLaw};
-use super::geometry::Projectile;
+use super::force::ForceLaw;
 use super::integrate::{DormandPrince, State, Step};
-use super::params::{FreeSurface, ModelParams, ShankContact};
+use super::params::ShankContact;
+use super::shot::wrap_deg;
 use super::surface::Surface;
-use super::target::Target;
-use super::tunnel::Tunnel;
 use super::validity;
 use super::ModelError;
-use serde::Serialize;
 
-/// What happened to the projectile.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Outcome {
-    /// Turned back out of the target.
-    Ricochet,
-    /// Came to rest in the target.
-    Embed,
-    /// Left through the rear face of a slab.
-    Perforate,
-}
+pub use super::prepared::Prepared;
+pub use super::shot::{Mode, Outcome, Shot, TrajectoryPoint};
 
-impl Outcome {
-    /// "ricochet", "embed" or "perforate".
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Outcome::Ricochet => "ricochet",
-            Outcome::Embed => "embed",
-            Outcome::Perforate => "perforate",
-        }
-    }
-}
-
-/// One recorded point of a trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TrajectoryPoint {
-    /// Time since first contact setup, s.
-    pub t_s: f64,
-    /// Nose tip x, m.
-    pub tip_x_m: f64,
-    /// Nose tip y, m (negative inside the target).
-    pub tip_y_m: f64,
-    /// Centre of mass x, m.
-    pub cg_x_m: f64,
-    /// Centre of mass y, m.
-    pub cg_y_m: f64,
-    /// Centre-of-mass velocity x, m/s.
-    pub vx_m_s: f64,
-    /// Centre-of-mass velocity y, m/s.
-    pub vy_m_s: f64,
-    /// Speed, m/s.
-    pub speed_m_s: f64,
-    /// Pitch of the body axis from the +x axis, deg.
-    pub pitch_deg: f64,
-    /// Yaw: body axis minus velocity direction, deg.
-    pub yaw_deg: f64,
-    /// Force x, N.
-    pub force_x_n: f64,
-    /// Force y, N.
-    pub force_y_n: f64,
-    /// Moment about the centre of mass, N m.
-    pub moment_n_m: f64,
-}
-
-/// The result of one simulated shot.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Shot {
+/// How a shot ended: the outcome, where and when, and what the record must add to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ending {
     /// Outcome.
     pub outcome: Outcome,
-    /// Greatest depth reached by any body point, m.
+    /// Time of the ending, s.
+    pub t_s: f64,
+    /// State at the ending.
+    pub state: State,
+    /// Greatest depth of any body point, m.
     pub depth_m: f64,
     /// Greatest depth of the nose tip, m.
     pub tip_depth_m: f64,
-    /// Speed when the body left the target (0 when embedded), m/s.
-    pub exit_velocity_m_s: f64,
-    /// Angle of the exit velocity above the face it left through, deg (None when embedded).
-    pub exit_angle_deg: Option<f64>,
-    /// Yaw (body axis minus velocity direction) at the end, deg.
-    pub final_yaw_deg: f64,
-    /// Pitch of the body axis at the end, deg.
-    pub final_pitch_deg: f64,
-    /// Simulated time, s.
-    pub duration_s: f64,
-    /// Accepted integrator steps.
-    pub steps: usize,
-    /// Force evaluations.
-    pub evaluations: usize,
-    /// Validity warnings.
-    pub warnings: Vec<String>,
+    /// A warning the ending adds after the validity warnings.
+    pub note: Option<String>,
+    /// A ricochet that came to rest inside the target: no exit velocity or angle.
+    pub at_rest: bool,
 }
 
-/// A projectile, target and parameter set with the surface table built once; reuse it for many
-/// shots (it is Send + Sync and the shot loop allocates nothing unless recording, beyond the
-/// shoulder-path history of tunnel contact).
+/// What the events of one shot need between steps: depths reached, entry, the decision.
 #[derive(Debug, Clone)]
-pub struct Prepared {
-    /// Projectile.
-    pub projectile: Projectile,
-    /// Target.
-    pub target: Target,
-    /// Parameters.
-    pub params: ModelParams,
-    /// Surface elements.
-    pub surface: Surface,
+pub struct Flight<'a> {
+    surf: &'a Surface,
+    mode: Mode,
+    decision_depth_m: f64,
+    diameter_m: f64,
+    thickness_m: Option<f64>,
+    v_stop_m_s: f64,
+    t_max_s: f64,
+    max_steps: usize,
+    depth_m: f64,
+    tip_depth_m: f64,
+    entered: bool,
+    decided: Option<Outcome>,
 }
 
-/// How far to follow a shot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    /// Stop as soon as ricochet or penetration is decided (critical-angle search).
-    Decide,
-    /// Follow to exit, rest or perforation.
-    Full,
-}
-
-fn wrap_deg(a: f64) -> f64 {
-    let mut a = a % 360.0;
-    if a > 180.0 {
-        a -= 360.0;
-    } else if a <= -180.0 {
-        a += 360.0;
+impl<'a> Flight<'a> {
+    /// A flight not yet in the target.
+    pub fn new(prep: &'a Prepared, mode: Mode, decision_depth_m: f64) -> Self {
+        let prm = &prep.params;
+        Flight {
+            surf: &prep.surface,
+            mode,
+            decision_depth_m,
+            diameter_m: prep.projectile.diameter_m,
+            thickness_m: prep.target.thickness_m,
+            v_stop_m_s: prm.v_stop_m_s,
+            t_max_s: prm.t_max_s,
+            max_steps: prm.max_steps,
+            depth_m: 0.0,
+            tip_depth_m: 0.0,
+            entered: false,
+            decided: None,
+        }
     }
-    a
+
+    fn ending(&self, outcome: Outcome, t_s: f64, state: State) -> Ending {
+        Ending {
+            outcome,
+            t_s,
+            state,
+            depth_m: self.depth_m,
+            tip_depth_m: self.tip_depth_m,
+            note: None,
+            at_rest: false,
+        }
+    }
+
+    /// The caps, checked before each step: an ending (grazing, or the time cap after a
+    /// decision), an error (step or time cap without a decision), or None to go on.
+    pub fn before_step(&self, dp: &DormandPrince) -> Result<Option<Ending>, ModelError> {
+        // The whole time cap gone with nothing decided and the body never a calibre deep: it
+        // has grazed the surface (an obliquity a hair under 90 deg) and moves on along it.
+        if dp.t >= self.t_max_s && self.decided.is_none() && self.depth_m < self.diameter_m {
+            let mut e = self.ending(Outcome::Ricochet, dp.t, dp.y);
+            e.note = Some(format!(
+                "the body grazed the surface: after {:.3e} s it was never more than {:.2} mm \
+                 deep and still moving along it; counted as a ricochet",
+                dp.t,
+                self.depth_m * 1e3
+            ));
+            return Ok(Some(e));
+        }
+        if dp.accepted >= self.max_steps {
+            return Err(ModelError::StepLimit(format!(
+                "{} steps at t = {:.3e} s without a decision (max_steps in the parameter set)",
+                dp.accepted, dp.t
+            )));
+        }
+        if let (true, Some(outcome)) = (dp.t >= self.t_max_s, self.decided) {
+            let s = dp.y;
+            let mut e = self.ending(outcome, dp.t, s);
+            e.note = Some(format!(
+                "still moving at {:.1} m/s inside the target when the time cap t_max_s = {} s \
+                 was reached; the outcome ({}) had been decided",
+                s[2].hypot(s[3]),
+                self.t_max_s,
+                outcome.as_str()
+            ));
+            return Ok(Some(e));
+        }
+        if dp.t >= self.t_max_s {
+            return Err(ModelError::StepLimit(format!(
+                "simulated time reached t_max_s = {} s without a decision",
+                self.t_max_s
+            )));
+        }
+        Ok(None)
+    }
+
+    /// Judges one accepted step: depths, entry, the ricochet or penetration decision, exit
+    /// through either face and rest. Some(ending) stops the shot.
+    pub fn after_step(&mut self, step: &Step) -> Option<Ending> {
+        let surf = self.surf;
+        let s = step.y1;
+        let low = surf.lowest_y(s[1], s[4]);
+        self.depth_m = self.depth_m.max(-low);
+        self.tip_depth_m = self.tip_depth_m.max(-(s[1] + surf.tip_xa * s[4].sin()));
+        if low < 0.0 {
+            self.entered = true;
+        }
+        // Ricochet decision: v_y reverses at shallow depth.
+        if self.decided.is_none() && step.y0[3] <= 0.0 && s[3] > 0.0 && self.entered {
+            let tr = step.locate(|q| q[3]);
+            let q = step.interpolate(tr);
+            if self.depth_m < self.decision_depth_m {
+                self.decided = Some(Outcome::Ricochet);
+                if self.mode == Mode::Decide {
+                    return Some(self.ending(Outcome::Ricochet, tr, q));
+                }
+            }
+        }
+        if self.decided.is_none() && self.depth_m >= self.decision_depth_m {
+            self.decided = Some(Outcome::Embed);
+            if self.mode == Mode::Decide {
+                return Some(self.ending(Outcome::Embed, step.t1, s));
+            }
+        }
+        // Whole body above the surface, moving outward: it has left the target.
+        if self.entered && s[3] > 0.0 && low > 0.0 {
+            let t_exit = step.locate(|q| surf.lowest_y(q[1], q[4]));
+            let q = step.interpolate(t_exit);
+            let mut e = self.ending(Outcome::Ricochet, t_exit, q);
+            if self.decided != Some(Outcome::Ricochet) {
+                e.note = Some(format!(
+                    "the body turned back only after passing the decision depth ({:.1} mm) and \
+                     then left the target: the critical-angle search counts this as penetration",
+                    self.decision_depth_m * 1e3
+                ));
+            }
+            return Some(e);
+        }
+        if let Some(t) = self.thickness_m {
+            if surf.highest_y(s[1], s[4]) < -t && s[3] < 0.0 {
+                // Through the slab: the depth of penetration is its thickness (the body's
+                // deepest point, now past the rear face, is no depth in the target).
+                let mut e = self.ending(Outcome::Perforate, step.t1, s);
+                e.depth_m = e.depth_m.min(t);
+                e.tip_depth_m = e.tip_depth_m.min(t);
+                return Some(e);
+            }
+        }
+        if s[2].hypot(s[3]) < self.v_stop_m_s {
+            let ricochet = self.decided == Some(Outcome::Ricochet);
+            let outcome = if ricochet {
+                Outcome::Ricochet
+            } else {
+                Outcome::Embed
+            };
+            let mut e = self.ending(outcome, step.t1, s);
+            if ricochet {
+                // It turned back out (the ricochet rule) but never left: no exit to report.
+                e.at_rest = true;
+                e.note = Some(
+                    "ricochet decided (the normal velocity reversed at shallow depth) but the \
+                     body came to rest before leaving the target: no exit velocity or angle"
+                        .into(),
+                );
+            }
+            return Some(e);
+        }
+        None
+    }
+}
+
+/// Told of every accepted state of a shot (after the initial one when recording).
+pub trait Observer {
+    /// The state `s` and its derivative `f` at time `t_s`.
+    fn observe(&mut self, t_s: f64, s: &State, f: &State);
+}
+
+/// Records trajectory points.
+pub struct Recorder<'a> {
+    points: &'a mut Vec<TrajectoryPoint>,
+    tip_xa_m: f64,
+    mass_kg: f64,
+    inertia_kg_m2: f64,
+}
+
+impl Observer for Recorder<'_> {
+    fn observe(&mut self, t_s: f64, s: &State, f: &State) {
+        let speed = s[2].hypot(s[3]);
+        let tip = self.tip_xa_m;
+        self.points.push(TrajectoryPoint {
+            t_s,
+            tip_x_m: s[0] + tip * s[4].cos(),
+            tip_y_m: s[1] + tip * s[4].sin(),
+            cg_x_m: s[0],
+            cg_y_m: s[1],
+            vx_m_s: s[2],
+            vy_m_s: s[3],
+            speed_m_s: speed,
+            pitch_deg: s[4].to_degrees(),
+            yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
+            force_x_n: f[2] * self.mass_kg,
+            force_y_n: f[3] * self.mass_kg,
+            moment_n_m: f[5] * self.inertia_kg_m2,
+        });
+    }
 }
 
 impl Prepared {
-    /// Validates the inputs and builds the surface table.
-    pub fn new(
-        projectile: &Projectile,
-        target: &Target,
-        params: &ModelParams,
-    ) -> Result<Self, ModelError> {
-        target.validate()?;
-        params.validate()?;
-        let surface = Surface::build(
-            projectile,
-            params.n_nose,
-            params.n_shank,
-            params.n_theta_half,
-            params.shank_static_factor,
-        );
-        Ok(Prepared {
-            projectile: projectile.clone(),
-            target: target.clone(),
-            params: params.clone(),
-            surface,
-        })
-    }
-
     /// Simulates one shot; `record` collects the trajectory when given.
     pub fn shot(
         &self,
         velocity_m_s: f64,
         obliquity_deg: f64,
         mode: Mode,
-        mut record: Option<&mut Vec<TrajectoryPoint>>,
+        record: Option<&mut Vec<TrajectoryPoint>>,
     ) -> Result<Shot, ModelError> {
         validity::check_shot_domain(velocity_m_s, obliquity_deg)?;
         let p = &self.projectile;
@@ -195,239 +284,68 @@ impl Prepared {
         let atol = [r * d, r * d, r * v0, r * v0, r, r * v0 / d];
         let h_max = prm.max_step_calibres * d / v0;
         let mut dp = DormandPrince::new(&mut rhs, 0.0, s0, 0.02 * d / v0, h_max, prm.rtol, atol);
-        let decision_depth = self.decision_depth_m(obliquity_deg, velocity_m_s);
-        let tip = surf.tip_xa;
-        let mut depth: f64 = 0.0;
-        let mut tip_depth: f64 = 0.0;
-        let mut entered = false;
-        let mut decided: Option<Outcome> = None;
-        let mut late_exit = false;
-        let push = |rec: &mut Vec<TrajectoryPoint>, t: f64, s: &State, f: &State| {
-            let speed = s[2].hypot(s[3]);
-            rec.push(TrajectoryPoint {
-                t_s: t,
-                tip_x_m: s[0] + tip * s[4].cos(),
-                tip_y_m: s[1] + tip * s[4].sin(),
-                cg_x_m: s[0],
-                cg_y_m: s[1],
-                vx_m_s: s[2],
-                vy_m_s: s[3],
-                speed_m_s: speed,
-                pitch_deg: s[4].to_degrees(),
-                yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
-                force_x_n: f[2] * m,
-                force_y_n: f[3] * m,
-                moment_n_m: f[5] * inertia,
-            });
-        };
-        if let Some(rec) = record.as_deref_mut() {
-            push(rec, 0.0, &dp.y, &dp.f);
+        let mut flight = Flight::new(self, mode, self.decision_depth_m(obliquity_deg, v0));
+        let mut recorder = record.map(|points| Recorder {
+            points,
+            tip_xa_m: surf.tip_xa,
+            mass_kg: m,
+            inertia_kg_m2: inertia,
+        });
+        if let Some(rec) = recorder.as_mut() {
+            rec.observe(0.0, &dp.y, &dp.f);
         }
-        let finish = |outcome: Outcome,
-                      t: f64,
-                      s: &State,
-                      st: &DormandPrince,
-                      depth: f64,
-                      tip_depth: f64| {
-            let speed = s[2].hypot(s[3]);
-            let (exit_v, exit_a) = match outcome {
-                Outcome::Embed => (0.0, None),
-                Outcome::Ricochet => (speed, Some(s[3].atan2(s[2].abs()).to_degrees())),
-                Outcome::Perforate => (speed, Some((-s[3]).atan2(s[2].abs()).to_degrees())),
-            };
-            Shot {
-                outcome,
-                depth_m: depth,
-                tip_depth_m: tip_depth,
-                exit_velocity_m_s: exit_v,
-                exit_angle_deg: exit_a,
-                final_yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
-                final_pitch_deg: s[4].to_degrees(),
-                duration_s: t,
-                steps: st.accepted,
-                evaluations: st.evaluations,
-                warnings: Vec::new(),
-            }
-        };
-        loop {
-            // The whole time cap gone with nothing decided and the body never a calibre deep: it
-            // has grazed the surface (an obliquity a hair under 90 deg) and moves on along it.
-            if dp.t >= prm.t_max_s && decided.is_none() && depth < d {
-                let s = dp.y;
-                let mut shot = finish(Outcome::Ricochet, dp.t, &s, &dp, depth, tip_depth);
-                shot.warnings = validity::warnings(self, velocity_m_s, obliquity_deg, &shot);
-                shot.warnings.push(format!(
-                    "the body grazed the surface: after {:.3e} s it was never more than {:.2} mm \
-                     deep and still moving along it; counted as a ricochet",
-                    dp.t,
-                    depth * 1e3
-                ));
-                return Ok(shot);
-            }
-            if dp.accepted >= prm.max_steps {
-                return Err(ModelError::StepLimit(format!(
-                    "{} steps at t = {:.3e} s without a decision (max_steps in the parameter set)",
-                    dp.accepted, dp.t
-                )));
-            }
-            if dp.t >= prm.t_max_s && decided.is_some() {
-                let outcome = decided.unwrap_or(Outcome::Embed);
-                let s = dp.y;
-                let mut shot = finish(outcome, dp.t, &s, &dp, depth, tip_depth);
-                shot.warnings = validity::warnings(self, velocity_m_s, obliquity_deg, &shot);
-                shot.warnings.push(format!(
-                    "still moving at {:.1} m/s inside the target when the time cap t_max_s = {} s \
-                     was reached; the outcome ({}) had been decided",
-                    s[2].hypot(s[3]),
-                    prm.t_max_s,
-                    outcome.as_str()
-                ));
-                return Ok(shot);
-            }
-            if dp.t >= prm.t_max_s {
-                return Err(ModelError::StepLimit(format!(
-                    "simulated time reached t_max_s = {} s without a decision",
-                    prm.t_max_s
-                )));
+        let ending = loop {
+            if let Some(e) = flight.before_step(&dp)? {
+                break e;
             }
             let step: Step = dp.step(&mut rhs)?;
-            let s = step.y1;
             if let Some(t) = &tunnel {
-                t.borrow_mut().push(&s);
+                t.borrow_mut().push(&step.y1);
             }
-            if let Some(rec) = record.as_deref_mut() {
-                push(rec, step.t1, &s, &step.f1);
+            if let Some(rec) = recorder.as_mut() {
+                rec.observe(step.t1, &step.y1, &step.f1);
             }
-            let low = surf.lowest_y(s[1], s[4]);
-            depth = depth.max(-low);
-            tip_depth = tip_depth.max(-(s[1] + tip * s[4].sin()));
-            if low < 0.0 {
-                entered = true;
+            if let Some(e) = flight.after_step(&step) {
+                break e;
             }
-            // Ricochet decision: v_y reverses at shallow depth.
-            if decided.is_none() && step.y0[3] <= 0.0 && s[3] > 0.0 && entered {
-                let tr = step.locate(|q| q[3]);
-                let q = step.interpolate(tr);
-                if depth < decision_depth {
-                    decided = Some(Outcome::Ricochet);
-                    if mode == Mode::Decide {
-                        let mut shot = finish(Outcome::Ricochet, tr, &q, &dp, depth, tip_depth);
-                        shot.warnings =
-                            validity::warnings(self, velocity_m_s, obliquity_deg, &shot);
-                        return Ok(shot);
-                    }
-                }
-            }
-            if decided.is_none() && depth >= decision_depth {
-                decided = Some(Outcome::Embed);
-                if mode == Mode::Decide {
-                    let mut shot = finish(Outcome::Embed, step.t1, &s, &dp, depth, tip_depth);
-                    shot.warnings = validity::warnings(self, velocity_m_s, obliquity_deg, &shot);
-                    return Ok(shot);
-                }
-            }
-            // Whole body above the surface, moving outward: it has left the target.
-            if entered && s[3] > 0.0 && low > 0.0 {
-                let t_exit = step.locate(|q| surf.lowest_y(q[1], q[4]));
-                let q = step.interpolate(t_exit);
-                if decided != Some(Outcome::Ricochet) {
-                    late_exit = true;
-                }
-                let mut shot = finish(Outcome::Ricochet, t_exit, &q, &dp, depth, tip_depth);
-                shot.warnings = validity::warnings(self, velocity_m_s, obliquity_deg, &shot);
-                if late_exit {
-                    shot.warnings.push(format!(
-                        "the body turned back only after passing the decision depth ({:.1} mm) and \
-                         then left the target: the critical-angle search counts this as penetration",
-                        decision_depth * 1e3
-                    ));
-                }
-                return Ok(shot);
-            }
-            if let Some(t) = self.target.thickness_m {
-                if surf.highest_y(s[1], s[4]) < -t && s[3] < 0.0 {
-                    // Through the slab: the depth of penetration is its thickness (the body's
-                    // deepest point, now past the rear face, is no depth in the target).
-                    let mut shot = finish(
-                        Outcome::Perforate,
-                        step.t1,
-                        &s,
-                        &dp,
-                        depth.min(t),
-                        tip_depth.min(t),
-                    );
-                    shot.warnings = validity::warnings(self, velocity_m_s, obliquity_deg, &shot);
-                    return Ok(shot);
-                }
-            }
-            if s[2].hypot(s[3]) < prm.v_stop_m_s {
-                let outcome = if decided == Some(Outcome::Ricochet) {
-                    Outcome::Ricochet
-                } else {
-                    Outcome::Embed
-                };
-                let mut shot = finish(outcome, step.t1, &s, &dp, depth, tip_depth);
-                shot.warnings = validity::warnings(self, velocity_m_s, obliquity_deg, &shot);
-                if outcome == Outcome::Ricochet {
-                    // It turned back out (the ricochet rule) but never left: no exit to report.
-                    shot.exit_velocity_m_s = 0.0;
-                    shot.exit_angle_deg = None;
-                    shot.warnings.push(
-                        "ricochet decided (the normal velocity reversed at shallow depth) but the \
-                         body came to rest before leaving the target: no exit velocity or angle"
-                            .into(),
-                    );
-                }
-                return Ok(shot);
-            }
-        }
-    }
-
-    /// An empty tunnel for this projectile: shoulder at the end of the nose, radius d/2 plus
-    /// `tunnel_clearance_calibres`, contact ramp `tunnel_ramp_calibres`.
-    pub fn tunnel(&self) -> Tunnel {
-        let p = &self.projectile;
-        Tunnel::new(
-            p.cg_from_tip_m - p.nose_length_m,
-            (0.5 + self.params.tunnel_clearance_calibres) * p.diameter_m,
-            self.params.tunnel_ramp_calibres * p.diameter_m,
-        )
-    }
-
-    /// Depth of the deepest body point beyond which a shot still moving inward is a
-    /// penetration, m: `decision_depth_calibres` when set, else the projectile's length below the
-    /// free-surface layer (the spalled layer at this obliquity, or the ramp).
-    pub fn decision_depth_m(&self, obliquity_deg: f64, velocity_m_s: f64) -> f64 {
-        let p = &self.projectile;
-        if let Some(c) = self.params.decision_depth_calibres {
-            return c * p.diameter_m;
-        }
-        let layer = match self.params.free_surface {
-            FreeSurface::Spall | FreeSurface::Cover => {
-                self.spall_depth_m(obliquity_deg, velocity_m_s)
-            }
-            FreeSurface::Ramp => {
-                self.params
-                    .ramp_depth_calibres
-                    .unwrap_or_else(|| li_chen_k(p))
-                    * p.diameter_m
-            }
-            FreeSurface::Reflection => {
-                super::force::reflection_relief_depth_m(p, &self.target, &self.params, velocity_m_s)
-            }
-            FreeSurface::None => 0.0,
         };
-        p.length_m + layer
+        Ok(self.finish(&ending, &dp, velocity_m_s, obliquity_deg))
     }
 
-    /// Depth of the spalled layer for this set at an obliquity and velocity, m.
-    pub fn spall_depth_m(&self, obliquity_deg: f64, velocity_m_s: f64) -> f64 {
-        spall_layer_depth_m(
-            &self.projectile,
-            &self.target,
-            &self.params,
-            obliquity_deg,
-            velocity_m_s,
-        )
+    /// The shot record of an ending, with the validity warnings, then the ending's own note.
+    pub fn finish(
+        &self,
+        e: &Ending,
+        dp: &DormandPrince,
+        velocity_m_s: f64,
+        obliquity_deg: f64,
+    ) -> Shot {
+        let s = &e.state;
+        let speed = s[2].hypot(s[3]);
+        let (exit_v, exit_a) = match e.outcome {
+            Outcome::Embed => (0.0, None),
+            Outcome::Ricochet => (speed, Some(s[3].atan2(s[2].abs()).to_degrees())),
+            Outcome::Perforate => (speed, Some((-s[3]).atan2(s[2].abs()).to_degrees())),
+        };
+        let mut shot = Shot {
+            outcome: e.outcome,
+            depth_m: e.depth_m,
+            tip_depth_m: e.tip_depth_m,
+            exit_velocity_m_s: exit_v,
+            exit_angle_deg: exit_a,
+            final_yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
+            final_pitch_deg: s[4].to_degrees(),
+            duration_s: e.t_s,
+            steps: dp.accepted,
+            evaluations: dp.evaluations,
+            warnings: Vec::new(),
+        };
+        shot.warnings = validity::warnings(self, velocity_m_s, obliquity_deg, &shot);
+        if e.at_rest {
+            shot.exit_velocity_m_s = 0.0;
+            shot.exit_angle_deg = None;
+        }
+        shot.warnings.extend(e.note.clone());
+        shot
     }
 }

@@ -207,7 +207,7 @@ impl Tunnel {
     /// to 1 over the ramp length.
     #[inline]
     pub fn contact_factor(&self, outside_m: f64) -> f64 {
-        super::force::smoothstep(outside_m * self.inv_ramp_m)
+        super::smooth::smoothstep(outside_m * self.inv_ramp_m)
     }
 }
 

@@ -3,7 +3,8 @@
 //! projectile's yield strength, yaw at impact, a shot that never left the free-surface layer).
 
 use super::params::FreeSurface;
-use super::trajectory::{Outcome, Prepared, Shot};
+use super::prepared::Prepared;
+use super::shot::{Outcome, Shot};
 use super::ModelError;
 
 /// Yaw at impact above which a warning is given, deg (the model has no yaw-dependent data).

@@ -19,7 +19,7 @@
 //! `mass_g`, `diameter_mm`, `crh` and `yaw_deg` change the projectile or the impact yaw.
 
 use super::{PlanError, Start};
-use crate::model::{self, Material, ModelParams, Nose, Projectile, ProjectileSpec, Target};
+use crate::model::{self, ModelParams, Projectile, Target};
 use serde::Serialize;
 use std::path::Path;
 
@@ -101,34 +101,26 @@ impl Condition {
         Ok(c)
     }
 
+    /// This condition as the model's one condition type (C40 target, impact at this velocity).
+    pub fn model_condition(&self) -> model::Condition {
+        model::Condition {
+            mass_g: self.mass_g,
+            diameter_mm: self.diameter_mm,
+            crh: self.crh,
+            yaw_deg: self.yaw_deg,
+            ..model::Condition::new(&self.nose, &self.material, self.velocity_m_s)
+        }
+    }
+
     /// The model's projectile for this condition.
     pub fn projectile(&self) -> Result<Projectile, PlanError> {
-        let mut nose = Nose::from_name(&self.nose)?;
-        if let (Nose::Ogive { .. }, Some(crh)) = (nose, self.crh) {
-            nose = nose.with_psi(crh);
-        }
-        let spec = ProjectileSpec {
-            material: Material::from_name(&self.material)?,
-            diameter_m: self
-                .diameter_mm
-                .map_or(model::geometry::PAPER_DIAMETER_M, |d| d / 1e3),
-            mass_kg: self.mass_g.map(|g| g / 1e3),
-            ..ProjectileSpec::paper(nose)
-        };
-        Ok(Projectile::new(&spec)?)
+        Ok(self.model_condition().projectile()?)
     }
 
     /// The parameter set (from `params` or the default calibrated one), with this yaw.
     pub fn params(&self, params: Option<&Path>) -> Result<ModelParams, PlanError> {
-        let mut p = match params {
-            Some(path) => ModelParams::load(path)?,
-            None => ModelParams::default_calibrated(),
-        };
-        if let Some(y) = self.yaw_deg {
-            p.yaw_deg = y;
-        }
-        p.validate()?;
-        Ok(p)
+        let base = model::condition::load_params(params)?;
+        Ok(self.model_condition().params(&base)?)
     }
 }
 

@@ -7,9 +7,7 @@ use super::resolve::Plan;
 use super::spec::{ModelRole, ResponseSource};
 use super::{Study, StudyError};
 use crate::data::{binary, join};
-use crate::model::{
-    self, Material, ModelParams, Nose, Prepared, Projectile, ProjectileSpec, Target,
-};
+use crate::model::{self, ModelParams, Prepared};
 use crate::progress::Progress;
 use crate::table::Table;
 use rayon::prelude::*;
@@ -81,13 +79,11 @@ pub(crate) fn prepare(
     let me = |e: model::ModelError| {
         StudyError::Model(format!("{nose}/{material}/{diameter_mm} mm: {e}"))
     };
-    let spec = ProjectileSpec {
-        material: Material::from_name(material).map_err(me)?,
-        diameter_m: diameter_mm / 1000.0,
-        ..ProjectileSpec::paper(Nose::from_name(nose).map_err(me)?)
+    let condition = model::Condition {
+        diameter_mm: Some(diameter_mm),
+        ..model::Condition::new(nose, material, f64::NAN)
     };
-    let p = Projectile::new(&spec).map_err(me)?;
-    Prepared::new(&p, &Target::c40(), params).map_err(me)
+    condition.prepare(params).map_err(me)
 }
 
 fn run_inputs(study: &Study, plan: &Plan, r: usize) -> ModelInputs {
