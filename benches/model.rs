@@ -76,12 +76,15 @@ fn bench(c: &mut Criterion) {
     // The predictive part of a critical angle: the discrepancy's posterior (161 scatter values)
     // and the predictive interval at the physics angle.
     let params = ModelParams::default_calibrated();
-    let nose = Nose::from_name("conical").expect("nose");
+    let cone = Projectile::new(&ProjectileSpec::paper(
+        Nose::from_name("conical").expect("nose"),
+    ))
+    .expect("projectile");
     c.bench_function(
         "prediction (discrepancy fit + interval) conical 900 m/s",
         |b| {
             b.iter(|| {
-                validate::prediction(&params, &nose, black_box(900.0), Some(black_box(60.0)))
+                validate::prediction(&params, &cone, black_box(900.0), Some(black_box(60.0)))
                     .expect("prediction")
             })
         },

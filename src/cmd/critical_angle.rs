@@ -61,8 +61,8 @@ pub fn run(args: CriticalAngleArgs) -> CmdResult {
     let (p, t, prm) = build(&args.model)?;
     let c = model::critical_angle(&p, &t, &prm, v).map_err(model_err)?;
     // The calibrated discrepancy's predictive distribution (null without a fit in the set).
-    let prediction = model::validate::prediction(&prm, &p.nose, v, c.critical_obliquity_deg)
-        .map_err(model_err)?;
+    let prediction =
+        model::validate::prediction(&prm, &p, v, c.critical_obliquity_deg).map_err(model_err)?;
     let mut rows = vec![
         ("critical_obliquity_deg", json!(c.critical_obliquity_deg)),
         ("prediction", json!(prediction)),

@@ -407,6 +407,7 @@ pub fn residuals(data: &[Measurement], angles: &[f64]) -> (Vec<Residual>, f64) {
         .zip(angles)
         .map(|(m, a)| Residual {
             nose: m.spec.nose.name().to_string(),
+            material: m.spec.material.name.to_string(),
             velocity_m_s: m.velocity_m_s,
             measured_deg: m.critical_deg,
             model_deg: *a,

@@ -6,7 +6,8 @@
 //! theta_measured = theta_model(nose, v) + delta(nose, v) + eps
 //! delta(nose, v) = mu + b (v - v_ref) / (100 m/s) + u_nose
 //! ```
-//! with priors mu ~ N(0, s_mu^2) (the mean offset: the physics was fitted to the same kind of
+//! plus, for a projectile material without data, an offset m ~ N(0, s_m^2) independent of
+//! everything fitted; with priors mu ~ N(0, s_mu^2) (the mean offset: the physics was fitted to the same kind of
 //! data, so no sign is preferred), b ~ N(0, s_b^2) (deg per 100 m/s), u_nose ~ N(0, tau^2)
 //! independently per nose (a nose without data keeps its prior), eps ~ N(0, sigma^2) the
 //! measurement scatter of a critical angle, and a log-normal prior on sigma.
@@ -21,11 +22,31 @@
 //! The fit is stored in the parameter set (`[discrepancy]`, its priors and the rows it was
 //! fitted on) and recomputed on load: it takes microseconds.
 
-use super::params::Residual;
 use super::ModelError;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use statrs::function::erf::erfc;
+
+/// A residual of a calibration, saved with the parameter set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Residual {
+    /// Nose name.
+    pub nose: String,
+    /// Projectile material (canonical name; files without it: 35CrMnSiA, the paper's).
+    #[serde(default = "paper_material")]
+    pub material: String,
+    /// Impact velocity, m/s.
+    pub velocity_m_s: f64,
+    /// Measured critical obliquity, deg.
+    pub measured_deg: f64,
+    /// Model critical obliquity, deg.
+    pub model_deg: f64,
+}
+
+/// The material of a residual row that does not name one: the paper's steel.
+fn paper_material() -> String {
+    super::material::STEEL_35CRMNSI.name.to_string()
+}
 
 /// Points of the ln sigma grid.
 const SIGMA_GRID: usize = 161;
@@ -48,6 +69,8 @@ pub struct Discrepancy {
     pub prior_slope_sd_deg_per_100_m_s: f64,
     /// Prior sd tau of each nose's own offset, deg.
     pub prior_nose_sd_deg: f64,
+    /// Prior sd of the offset of a projectile material without data, deg.
+    pub prior_material_sd_deg: f64,
     /// Prior median of the measurement scatter sigma, deg.
     pub prior_scatter_median_deg: f64,
     /// Prior sd of ln sigma.
@@ -67,6 +90,7 @@ impl Default for Discrepancy {
             prior_offset_sd_deg: 5.0,
             prior_slope_sd_deg_per_100_m_s: 5.0,
             prior_nose_sd_deg: 3.0,
+            prior_material_sd_deg: 5.0,
             prior_scatter_median_deg: 2.0,
             prior_scatter_log_sd: std::f64::consts::LN_2,
             data: Vec::new(),
@@ -93,6 +117,8 @@ pub struct Prediction {
 #[derive(Debug, Clone)]
 pub struct Fit {
     noses: Vec<String>,
+    materials: Vec<String>,
+    prior_material_var: f64,
     reference_velocity_m_s: f64,
     prior_nose_var: f64,
     level: f64,
@@ -110,6 +136,7 @@ impl Discrepancy {
                 self.prior_slope_sd_deg_per_100_m_s,
             ),
             ("prior_nose_sd_deg", self.prior_nose_sd_deg),
+            ("prior_material_sd_deg", self.prior_material_sd_deg),
             ("prior_scatter_median_deg", self.prior_scatter_median_deg),
             ("prior_scatter_log_sd", self.prior_scatter_log_sd),
             ("reference_velocity_m_s", self.reference_velocity_m_s),
@@ -223,8 +250,13 @@ impl Discrepancy {
         let max = log_w.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let w: Vec<f64> = log_w.iter().map(|l| (l - max).exp()).collect();
         let total: f64 = w.iter().sum();
+        let mut materials: Vec<String> = rows.iter().map(|r| r.material.clone()).collect();
+        materials.sort();
+        materials.dedup();
         Ok(Fit {
             noses,
+            materials,
+            prior_material_var: self.prior_material_sd_deg * self.prior_material_sd_deg,
             reference_velocity_m_s: v_ref,
             prior_nose_var: self.prior_nose_sd_deg * self.prior_nose_sd_deg,
             level: self.level,
@@ -236,15 +268,18 @@ impl Discrepancy {
         })
     }
 
-    /// The predictive distribution of a measurement at (nose, v) whose physics angle is
-    /// `model_deg`, from the fit on the set's own rows.
+    /// The predictive distribution of a measurement at (nose, material, v) whose physics angle
+    /// is `model_deg`, from the fit on the set's own rows.
     pub fn predict(
         &self,
         nose: &str,
+        material: &str,
         velocity_m_s: f64,
         model_deg: f64,
     ) -> Result<Prediction, ModelError> {
-        Ok(self.fit(&self.data)?.predict(nose, velocity_m_s, model_deg))
+        Ok(self
+            .fit(&self.data)?
+            .predict(nose, material, velocity_m_s, model_deg))
     }
 }
 
@@ -277,8 +312,15 @@ impl Fit {
         (m[0], m[1], noses)
     }
 
-    /// The predictive distribution of a new measurement at (nose, v), physics angle `model_deg`.
-    pub fn predict(&self, nose: &str, velocity_m_s: f64, model_deg: f64) -> Prediction {
+    /// The predictive distribution of a new measurement at (nose, material, v), physics angle
+    /// `model_deg`.
+    pub fn predict(
+        &self,
+        nose: &str,
+        material: &str,
+        velocity_m_s: f64,
+        model_deg: f64,
+    ) -> Prediction {
         let x = DVector::from_vec(Discrepancy::row(
             &self.noses,
             self.reference_velocity_m_s,
@@ -286,11 +328,15 @@ impl Fit {
             velocity_m_s,
         ));
         // A nose without data keeps its prior offset, independent of everything fitted.
-        let unseen = if self.noses.iter().any(|n| n == nose) {
+        // So does a material without data (the offset of its own, prior only).
+        let mut unseen = if self.noses.iter().any(|n| n == nose) {
             0.0
         } else {
             self.prior_nose_var
         };
+        if !self.materials.iter().any(|m| m == material) {
+            unseen += self.prior_material_var;
+        }
         let parts: Vec<(f64, f64, f64)> = self
             .components
             .iter()
@@ -339,6 +385,7 @@ mod tests {
     fn row(nose: &str, v: f64, measured: f64, model: f64) -> Residual {
         Residual {
             nose: nose.into(),
+            material: "35CrMnSiA".into(),
             velocity_m_s: v,
             measured_deg: measured,
             model_deg: model,
@@ -357,7 +404,7 @@ mod tests {
             ..Discrepancy::default()
         };
         let fit = d.fit(&[row("flat", 900.0, 60.0, 55.0)]).unwrap();
-        let p = fit.predict("flat", 900.0, 55.0);
+        let p = fit.predict("flat", "35CrMnSiA", 900.0, 55.0);
         assert!(
             (p.mean_deg - (55.0 + 34.0 / 38.0 * 5.0)).abs() < 1e-6,
             "{p:?}"
@@ -370,13 +417,17 @@ mod tests {
         // An unseen nose: its own offset keeps its prior variance 9; the shared offset's
         // posterior is that of mu given y with u_flat integrated: V(mu | y) = 25 - 25^2 / 38,
         // mean 25 / 38 y.
-        let q = fit.predict("ogive", 900.0, 55.0);
+        let q = fit.predict("ogive", "35CrMnSiA", 900.0, 55.0);
         assert!(
             (q.mean_deg - (55.0 + 25.0 / 38.0 * 5.0)).abs() < 1e-6,
             "{q:?}"
         );
         let var_q: f64 = 25.0 - 625.0 / 38.0 + 9.0 + 4.0;
         assert!((q.sd_deg - var_q.sqrt()).abs() < 1e-6, "{q:?}");
+        // An unseen material adds its prior variance 25, and moves nothing.
+        let w = fit.predict("ogive", "tungsten", 900.0, 55.0);
+        assert!((w.mean_deg - q.mean_deg).abs() < 1e-12);
+        assert!((w.sd_deg - (var_q + 25.0).sqrt()).abs() < 1e-6, "{w:?}");
     }
 
     /// A discrepancy that is exactly an offset and a slope is recovered from enough points.
@@ -395,7 +446,7 @@ mod tests {
         let (mu, b, _) = fit.coefficient_means();
         assert!((b - 4.0).abs() < 0.05, "slope {b}");
         assert!((mu - 1.0).abs() < 0.3, "offset {mu}");
-        let p = fit.predict("flat", 1000.0, 60.0);
+        let p = fit.predict("flat", "35CrMnSiA", 1000.0, 60.0);
         assert!((p.mean_deg - (60.0 + 1.5 + 4.0)).abs() < 0.1, "{p:?}");
         // Noise-free data pull sigma toward the bottom of its grid: a narrow interval.
         assert!(p.sd_deg < 1.0, "{p:?}");

@@ -83,7 +83,9 @@ pub fn critical_map(
             c.map(|critical| {
                 let nose = prep.projectile.nose.name();
                 let prediction = match (&fit, critical.critical_obliquity_deg) {
-                    (Some(f), Some(a)) => Some(f.predict(nose, v, a)),
+                    (Some(f), Some(a)) => {
+                        Some(f.predict(nose, prep.projectile.material.name, v, a))
+                    }
                     _ => None,
                 };
                 MapCell {

@@ -2,8 +2,15 @@
 //! testable): a rigid body of revolution, a differential-area force law with cavity-expansion
 //! normal stress on every wetted element, a free-surface treatment, friction, and planar
 //! rigid-body motion integrated by an adaptive Dormand-Prince scheme with event detection.
-//! Owns geometry, materials, target, force law, integrator, outcomes, the critical ricochet
-//! angle, validity flags and calibration. It knows nothing of the CLI, designs or data files.
+//! Owns geometry, materials, target, the one model [`Condition`] (every default in one place),
+//! force law, integrator, outcomes, the critical ricochet angle, validity flags, calibration, the
+//! calibrated discrepancy with its predictive intervals ([`discrepancy`]) and their validation
+//! against the paper's Tables 1 and 4 ([`validate`]). It knows nothing of the CLI or designs.
+//!
+//! Module order (no cycles): `smooth`, `integrate`, `material`, `geometry`, `target`, `discrepancy`,
+//! `params`, `surface`, `tunnel`, `force`, `shot`, `prepared`, `validity`,
+//! `trajectory`, `critical`, `condition`, `map`, `calibrate`, `validate`; each uses only those
+//! before it.
 //!
 //! # API
 //! ```

@@ -3,6 +3,7 @@
 //! default set (calibrated on the paper's Table 1) and the names calibration may fit.
 
 use super::discrepancy::Discrepancy;
+pub use super::discrepancy::Residual;
 use super::ModelError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -97,19 +98,6 @@ impl ShankContact {
             ))),
         }
     }
-}
-
-/// A residual of a calibration, saved with the parameter set.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Residual {
-    /// Nose name.
-    pub nose: String,
-    /// Impact velocity, m/s.
-    pub velocity_m_s: f64,
-    /// Measured critical obliquity, deg.
-    pub measured_deg: f64,
-    /// Model critical obliquity, deg.
-    pub model_deg: f64,
 }
 
 /// How a parameter set was made (saved in the TOML).

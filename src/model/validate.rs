@@ -194,6 +194,7 @@ pub fn physics_rows(
         .map(|m| {
             Ok(Residual {
                 nose: m.spec.nose.name().to_string(),
+                material: m.spec.material.name.to_string(),
                 velocity_m_s: m.velocity_m_s,
                 measured_deg: m.critical_deg,
                 model_deg: physics_angle(&m.spec, &m.target, params, m.velocity_m_s)?,
@@ -242,7 +243,7 @@ pub fn validate(
             .collect();
         let p = disc
             .fit(&others)?
-            .predict(&r.nose, r.velocity_m_s, r.model_deg);
+            .predict(&r.nose, &r.material, r.velocity_m_s, r.model_deg);
         loo.push(LooRow {
             nose: r.nose.clone(),
             velocity_m_s: r.velocity_m_s,
@@ -280,7 +281,7 @@ pub fn validate(
             let nose = Nose::from_name(&g.nose)?;
             let spec = ProjectileSpec::paper(nose);
             let phys = physics_angle(&spec, &Target::c40(), params, g.velocity_m_s)?;
-            let p = full.predict(nose.name(), g.velocity_m_s, phys);
+            let p = full.predict(nose.name(), spec.material.name, g.velocity_m_s, phys);
             Ok(HoldoutRow {
                 nose: nose.name().to_string(),
                 velocity_m_s: g.velocity_m_s,
@@ -341,16 +342,18 @@ pub fn validate_files(
     validate(params, &data, &ranges)
 }
 
-/// The predictive distribution of a measured critical angle at (nose, v) for a physics angle,
+/// The predictive distribution of a measured critical angle of a projectile at v for a physics
+/// angle,
 /// when the set has a discrepancy fit (None otherwise, or without a physics angle).
 pub fn prediction(
     params: &ModelParams,
-    nose: &Nose,
+    projectile: &Projectile,
     velocity_m_s: f64,
     physics_deg: Option<f64>,
 ) -> Result<Option<Prediction>, ModelError> {
+    let (nose, material) = (projectile.nose.name(), projectile.material.name);
     match (&params.discrepancy, physics_deg) {
-        (Some(d), Some(a)) => Ok(Some(d.predict(nose.name(), velocity_m_s, a)?)),
+        (Some(d), Some(a)) => Ok(Some(d.predict(nose, material, velocity_m_s, a)?)),
         _ => Ok(None),
     }
 }
