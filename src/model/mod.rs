@@ -2,8 +2,15 @@
 //! testable): a rigid body of revolution, a differential-area force law with cavity-expansion
 //! normal stress on every wetted element, a free-surface treatment, friction, and planar
 //! rigid-body motion integrated by an adaptive Dormand-Prince scheme with event detection.
-//! Owns geometry, materials, target, force law, integrator, outcomes, the critical ricochet
-//! angle, validity flags and calibration. It knows nothing of the CLI, designs or data files.
+//! Owns geometry, materials, target, the one model [`Condition`] (every default in one place),
+//! force law, integrator, outcomes, the critical ricochet angle, validity flags, calibration, the
+//! calibrated discrepancy with its predictive intervals ([`discrepancy`]) and their validation
+//! against the paper's Tables 1 and 4 ([`validate`]). It knows nothing of the CLI or designs.
+//!
+//! Module order (no cycles): `smooth`, `integrate`, `material`, `geometry`, `target`, `discrepancy`,
+//! `params`, `surface`, `tunnel`, `force`, `shot`, `prepared`, `validity`,
+//! `trajectory`, `critical`, `condition`, `map`, `calibrate`, `validate`; each uses only those
+//! before it.
 //!
 //! # API
 //! ```
@@ -25,22 +32,29 @@
 //! toward the free surface.
 
 pub mod calibrate;
+pub mod condition;
 pub mod critical;
+pub mod discrepancy;
 pub mod force;
 pub mod geometry;
 pub mod integrate;
 pub mod map;
 pub mod material;
 pub mod params;
+pub mod prepared;
+pub mod shot;
+pub mod smooth;
 pub mod surface;
 pub mod target;
 pub mod trajectory;
 pub mod tunnel;
+pub mod validate;
 pub mod validity;
 
 #[cfg(test)]
 mod acceptance;
 
+pub use condition::Condition;
 pub use critical::CriticalAngle;
 pub use geometry::{Nose, Projectile, ProjectileSpec};
 pub use material::Material;
