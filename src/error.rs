@@ -126,6 +126,7 @@ impl Classify for StudyError {
             StudyError::DataStage(e) => e.kind(),
             StudyError::ModelStage(e) | StudyError::ModelAt { source: e, .. } => e.kind(),
             StudyError::Statistics(e) => e.kind(),
+            StudyError::Factorial(e) => e.kind(),
             StudyError::Read { .. }
             | StudyError::Parse { .. }
             | StudyError::Invalid { .. }

@@ -102,6 +102,9 @@ pub enum StudyError {
         /// The model's error.
         source: crate::model::ModelError,
     },
+    /// A measured column that the factorial reader refuses (file, line and column named).
+    #[error(transparent)]
+    Factorial(#[from] crate::stats::factorial::FactorialError),
     /// The statistics engine refused the data.
     #[error("statistics: {0}")]
     Statistics(#[from] crate::stats::StatsError),

@@ -288,3 +288,87 @@ fn a_study_reads_a_log_with_the_settings_of_velocity() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("response.log.v_min_m_s"), "{err}");
 }
+
+#[test]
+fn anova_and_a_study_over_one_file_give_the_same_bits() {
+    // Responses near 1e9 with four decimals, unequal replicates (5, 3, 4, 2, 4, 3 rows per
+    // cell) and the rows in no particular order: the study's column response is read by the
+    // statistics engine's factorial reader, so its ANOVA is `ricochet anova`'s to the last bit.
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("a,b,y\n");
+    let counts = [[5, 3, 4], [2, 4, 3]];
+    let mut rows = Vec::new();
+    for (i, a) in ["lo", "hi"].iter().enumerate() {
+        for (j, b) in ["x", "y", "z"].iter().enumerate() {
+            for k in 0..counts[i][j] {
+                let v = 1_000_000_000.0 + 0.1234 * (i * 3 + j) as f64 + 0.0571 * (k * k) as f64;
+                rows.push(format!("{a},{b},{v:.4}"));
+            }
+        }
+    }
+    // A fixed shuffle (every 5th row, cyclically; 5 is prime to the 21 rows): file order
+    // differs from run order.
+    let n = rows.len();
+    for i in 0..n {
+        text.push_str(&rows[(i * 5) % n]);
+        text.push('\n');
+    }
+    let data = write(dir.path(), "messy.csv", &text);
+    let cli = json(&[
+        "anova",
+        data.to_str().unwrap(),
+        "--response",
+        "y",
+        "--factors",
+        "a,b",
+        "--levels",
+        "a=lo,hi",
+        "--levels",
+        "b=x,y,z",
+        "--interaction",
+        "a:b",
+        "--format",
+        "json",
+    ]);
+    let study = write(
+        dir.path(),
+        "study.toml",
+        "[study]\ntitle = \"messy\"\n\n[design]\narray = \"full\"\ninteractions = [[\"a\", \"b\"]]\n\n[[factor]]\nname = \"a\"\nlevels = [\"lo\", \"hi\"]\n\n[[factor]]\nname = \"b\"\nlevels = [\"x\", \"y\", \"z\"]\n\n[response]\nsource = \"column\"\ndata = \"messy.csv\"\ncolumn = \"y\"\n",
+    );
+    let out = dir.path().join("report");
+    let o = run(&[
+        "run",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let results: Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    let study_rows = results["anova"][0]["rows"].as_array().unwrap();
+    let cli_rows = cli["table"]["rows"]
+        .as_array()
+        .or_else(|| cli["rows"].as_array())
+        .unwrap_or_else(|| panic!("no rows in {cli}"));
+    let mut compared = 0;
+    for s in study_rows {
+        let source = s["source"].as_str().unwrap();
+        let c = cli_rows
+            .iter()
+            .find(|c| c["source"].as_str() == Some(source))
+            .unwrap_or_else(|| panic!("{source} not in the CLI table {cli}"));
+        for key in ["ss", "ms", "f", "p"] {
+            assert_eq!(
+                s[key].as_f64().map(f64::to_bits),
+                c[key].as_f64().map(f64::to_bits),
+                "{source} {key}: study {} against anova {}",
+                s[key],
+                c[key]
+            );
+        }
+        compared += 1;
+    }
+    // a, b, a:b, Error, Total.
+    assert!(compared >= 4, "{study_rows:?}");
+}

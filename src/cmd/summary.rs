@@ -16,7 +16,7 @@ use super::grid::{number_cell, print_rows};
 use super::velocity::{load_and_process, rejects_json, LogArgs};
 use super::{print_json, CliError, CmdResult, Format};
 use crate::data::summary::{summarise, KeyValue};
-use crate::stats::regress;
+use crate::stats::charge::{charge_regression, ChargeRegression, InverseCharge};
 use clap::Args;
 use serde_json::{json, Map, Value};
 
@@ -77,7 +77,8 @@ pub fn run(args: SummaryArgs) -> CmdResult {
         args.by.clone()
     };
     let groups = summarise(&log, &p.shots, &by).map_err(super::velocity::data_err)?;
-    let regression = charge_regression(&log, &p, &args);
+    let regression =
+        charge_regression(&log, &p, args.degree, args.level, &args.target_velocity_m_s);
     if args.format == Format::Json {
         let groups_json: Vec<Value> = groups
             .iter()
@@ -123,10 +124,7 @@ pub fn run(args: SummaryArgs) -> CmdResult {
     print_rows(args.format, &header, &rows);
     if args.format == Format::Table {
         println!();
-        println!(
-            "charge regression: {}",
-            serde_json::to_string(&regression).map_err(CliError::internal)?
-        );
+        print_charge_regression(regression.as_ref());
         if !p.rejected.is_empty() {
             println!(
                 "{} rejected row(s) left out (see `ricochet velocity` or --rejects)",
@@ -137,47 +135,45 @@ pub fn run(args: SummaryArgs) -> CmdResult {
     Ok(())
 }
 
-/// The charge-to-velocity fit over the good shots, or a note saying why there is none.
-fn charge_regression(
-    log: &crate::data::schema::ShotLog,
-    p: &crate::data::process::Processed,
-    args: &SummaryArgs,
-) -> Value {
-    if log.number_column("charge_g").is_none() {
-        return Value::Null;
+/// The charge regression in words: the fitted polynomial, its fit, and each inverse prediction.
+fn print_charge_regression(regression: Option<&ChargeRegression>) {
+    use crate::format::{number, Precision::Significant};
+    match regression {
+        None => println!("charge regression: the log has no charge_g column"),
+        Some(ChargeRegression::Note { note }) => println!("charge regression: {note}"),
+        Some(ChargeRegression::Fit(f)) => {
+            let coefficients: Vec<f64> = f.coefficients.iter().map(|c| c.estimate).collect();
+            println!(
+                "charge regression: velocity_m_s = {} (x = charge_g; n = {}, R^2 = {}, residual sd {} m/s)",
+                crate::report::poly_text(&coefficients),
+                f.n,
+                number(f.r_squared, Significant(4)),
+                number(f.residual_sd_m_s, Significant(4))
+            );
+            for inv in &f.inverse {
+                match inv {
+                    InverseCharge::Found {
+                        velocity_m_s,
+                        charge_g,
+                        pi_charge_g,
+                        level,
+                        ..
+                    } => println!(
+                        "  {} m/s at {} g ({:.0} % prediction interval {})",
+                        number(*velocity_m_s, Significant(6)),
+                        number(*charge_g, Significant(4)),
+                        100.0 * level,
+                        pi_charge_g.map_or("open".to_string(), |[lo, hi]| format!(
+                            "{} - {} g",
+                            number(lo, Significant(4)),
+                            number(hi, Significant(4))
+                        ))
+                    ),
+                    InverseCharge::Missing {
+                        velocity_m_s, note, ..
+                    } => println!("  {} m/s: {note}", number(*velocity_m_s, Significant(6))),
+                }
+            }
+        }
     }
-    let (x, y): (Vec<f64>, Vec<f64>) = p
-        .shots
-        .iter()
-        .filter_map(|s| log.number("charge_g", s.row).map(|c| (c, s.velocity_m_s)))
-        .unzip();
-    let fit = match regress::polynomial(&x, &y, args.degree, true) {
-        Ok(f) => f,
-        Err(e) => return json!({"note": format!("no charge-to-velocity fit: {e}")}),
-    };
-    let inverse: Vec<Value> = args
-        .target_velocity_m_s
-        .iter()
-        .map(|&v| match fit.inverse(v, args.level) {
-            Ok(inv) => json!({
-                "velocity_m_s": v,
-                "charge_g": inv.x,
-                "ci_charge_g": inv.ci,
-                "pi_charge_g": inv.pi,
-                "level": inv.level,
-            }),
-            Err(e) => json!({"velocity_m_s": v, "charge_g": null, "note": e.to_string()}),
-        })
-        .collect();
-    json!({
-        "response": "velocity_m_s",
-        "predictor": "charge_g",
-        "degree": args.degree,
-        "n": fit.n,
-        "coefficients": fit.coefficients,
-        "residual_sd_m_s": fit.residual_sd,
-        "r_squared": fit.r_squared,
-        "df_residual": fit.df_residual,
-        "inverse": inverse,
-    })
 }

@@ -11,7 +11,7 @@
 
 use super::grid::{number_cell, print_rows};
 use super::{print_json, CliError, CmdResult, Format};
-use crate::data::join::Design;
+use crate::data::join::design_levels_for_log;
 use crate::data::outcome::{log_outcome_warnings, read_outcome};
 use crate::data::process::{process, Processed};
 use crate::data::rejects::write_rejects;
@@ -79,7 +79,7 @@ pub fn load_and_process(a: &LogArgs) -> Result<(ShotLog, Processed), CliError> {
     a.settings.options(None).map_err(setting_err)?;
     let log = read_log(&a.log, &map).map_err(data_err)?;
     let levels = match &a.design {
-        Some(path) => Some(design_levels(path, &a.factors, &log)?),
+        Some(path) => Some(design_levels_for_log(path, &a.factors, &log).map_err(data_err)?),
         None => None,
     };
     let options = a.settings.options(levels).map_err(setting_err)?;
@@ -94,42 +94,6 @@ pub fn load_and_process(a: &LogArgs) -> Result<(ShotLog, Processed), CliError> {
         write_rejects(out, &a.log, &processed.rejected, &inputs).map_err(data_err)?;
     }
     Ok((log, processed))
-}
-
-fn design_levels(
-    path: &Path,
-    factors: &[String],
-    log: &ShotLog,
-) -> Result<crate::data::join::DesignLevels, CliError> {
-    let table = crate::table::read_table(path, crate::table::CsvOptions::default())
-        .map_err(CliError::input)?;
-    let factors: Vec<String> = if factors.is_empty() {
-        [
-            "charge_g",
-            "nose",
-            "material",
-            "mass_g",
-            "diameter_mm",
-            "obliquity_deg",
-        ]
-        .iter()
-        .filter(|f| {
-            table.has_column(f) && (log.text_column(f).is_some() || log.number_column(f).is_some())
-        })
-        .map(|f| f.to_string())
-        .collect()
-    } else {
-        factors.to_vec()
-    };
-    if factors.is_empty() {
-        return Err(CliError::input(format!(
-            "{}: the design shares no factor column with the log (give --factors)",
-            path.display()
-        )));
-    }
-    Ok(Design::from_table(&table, &factors)
-        .map_err(data_err)?
-        .levels())
 }
 
 fn opt(v: Option<f64>) -> Value {

@@ -44,6 +44,47 @@ impl DesignLevels {
     }
 }
 
+/// The columns a design file and a shot log are matched on when no factors are named: those of
+/// these that both files have.
+pub const LOG_FACTOR_COLUMNS: [&str; 6] = [
+    "charge_g",
+    "nose",
+    "material",
+    "mass_g",
+    "diameter_mm",
+    "obliquity_deg",
+];
+
+/// The levels of a design file (CSV or Parquet) that a shot log is checked against: the named
+/// factor columns, or by default those of [`LOG_FACTOR_COLUMNS`] that the design and the log
+/// share.
+pub fn design_levels_for_log(
+    path: &std::path::Path,
+    factors: &[String],
+    log: &super::schema::ShotLog,
+) -> Result<DesignLevels, DataError> {
+    let table = crate::table::read_table(path, crate::table::CsvOptions::default())?;
+    let factors: Vec<String> = if factors.is_empty() {
+        LOG_FACTOR_COLUMNS
+            .iter()
+            .filter(|f| {
+                table.has_column(f)
+                    && (log.text_column(f).is_some() || log.number_column(f).is_some())
+            })
+            .map(|f| f.to_string())
+            .collect()
+    } else {
+        factors.to_vec()
+    };
+    if factors.is_empty() {
+        return Err(DataError::Design(format!(
+            "{}: the design shares no factor column with the log (give --factors)",
+            path.display()
+        )));
+    }
+    Ok(Design::from_table(&table, &factors)?.levels())
+}
+
 /// A design's factor columns: one row of levels per run.
 #[derive(Debug, Clone)]
 pub struct Design {

@@ -169,10 +169,30 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
         ));
     }
     let (y, labels) = flatten(plan, obs);
-    let cols = factor_columns(plan, &labels)?;
-    let ra =
-        range::analyse(&cols, &y, range::RangeOptions { goal: goal(study)? }).map_err(stats_err)?;
-    let tables = anova_tables(study, plan, &cols, &y)?;
+    // A measured column is analysed as the statistics commands analyse its file: the exact
+    // values centred on the first, in file order, the offset added back at the end.
+    let (fit_y, fit_labels, offset) = match &obs.exact {
+        Some(e) => {
+            let labels: Vec<Vec<&str>> = (0..plan.factors.len())
+                .map(|f| e.rows.iter().map(|&(run, _)| plan.label(run, f)).collect())
+                .collect();
+            (e.rows.iter().map(|r| r.1).collect(), labels, e.offset)
+        }
+        None => (y.clone(), labels.clone(), Default::default()),
+    };
+    let fit_cols = factor_columns(plan, &fit_labels)?;
+    let ra = range::analyse_in_frame(
+        &fit_cols,
+        &fit_y,
+        &offset,
+        range::RangeOptions { goal: goal(study)? },
+    )
+    .map_err(stats_err)?;
+    let mut tables = anova_tables(study, plan, &fit_cols, &fit_y)?;
+    tables.base.grand_mean = offset.restore(tables.base.grand_mean);
+    if let Some(t) = &mut tables.pooled {
+        t.grand_mean = offset.restore(t.grand_mean);
+    }
     let last = tables.pooled.as_ref().unwrap_or(&tables.base);
     let mut rep = report_skeleton(plan, obs, &ra);
     rep.anova = tables.sections.clone();

@@ -30,6 +30,20 @@ pub struct Observations {
     pub unit: String,
     /// Where the values came from, in words.
     pub source: String,
+    /// For a measured column: the values as the statistics engine reads a factorial file
+    /// (exact decimals centred on the first one), in file order, so the study's analysis is bit
+    /// for bit that of `ricochet anova` / `ricochet range` on the same file.
+    pub exact: Option<ExactResponses>,
+}
+
+/// A measured column read exactly: the reference subtracted and every matched row, in file
+/// order, as (run index, centred value).
+#[derive(Debug, Clone)]
+pub struct ExactResponses {
+    /// The reference (the column's first value).
+    pub offset: crate::stats::decimal::Offset,
+    /// (run, value - reference) of every matched row, in file order.
+    pub rows: Vec<(usize, f64)>,
 }
 
 /// Collects the responses of every run of `plan`.
@@ -176,6 +190,7 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
     }
     let r = &study.spec.response;
     Ok(Observations {
+        exact: None,
         per_run,
         notes,
         warnings,
@@ -312,24 +327,33 @@ fn from_column(study: &Study, plan: &Plan) -> Result<Observations, StudyError> {
     })?;
     let (path, t) = data_file(study)?;
     require_column(study, &path, &t, col, "response.column")?;
-    let nums = t.numbers(col).map_err(StudyError::from)?;
-    let mut values = Vec::with_capacity(nums.len());
-    for (row, v) in nums.into_iter().enumerate() {
-        match v {
-            Some(x) if x.is_finite() => values.push(x),
-            _ => {
-                return Err(StudyError::Data(format!(
-                    "{}: line {}: column '{col}' is empty or not a number",
-                    path.display(),
-                    t.line(row)
-                )))
-            }
-        }
-    }
+    // The one factorial reader's cell rule (stats::factorial): exact decimals, each bad cell
+    // named by line and column.
+    let decimals = crate::stats::factorial::decimal_column(&t, col)?;
+    let offset = decimals
+        .first()
+        .map(|&d| crate::stats::decimal::Offset::at(d))
+        .unwrap_or_default();
+    let values: Vec<f64> = decimals.iter().map(|d| d.to_f64()).collect();
+    let centred: Vec<f64> = decimals.iter().map(|&d| offset.centre_fixed(d)).collect();
     let all: Vec<usize> = (0..t.height()).collect();
     let mut left_out = Vec::new();
     let rows = match_rows(study, plan, &path, &t, &all, &values, &mut left_out)?;
+    let mut exact_rows: Vec<(usize, usize)> = rows
+        .iter()
+        .enumerate()
+        .flat_map(|(run, shots)| shots.iter().map(move |&i| (i, run)))
+        .collect();
+    exact_rows.sort_unstable();
+    let exact = ExactResponses {
+        offset,
+        rows: exact_rows
+            .into_iter()
+            .map(|(i, run)| (run, centred[i]))
+            .collect(),
+    };
     Ok(Observations {
+        exact: Some(exact),
         per_run: rows
             .iter()
             .map(|s| s.iter().map(|&i| values[i]).collect())
@@ -424,6 +448,7 @@ fn from_outcomes(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
         }
     }
     Ok(Observations {
+        exact: None,
         per_run,
         notes,
         warnings: left_out,
@@ -475,6 +500,7 @@ fn from_velocity(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
         .collect();
     let rows = match_rows(study, plan, &path, &t, &keep, &v, &mut left_out)?;
     Ok(Observations {
+        exact: None,
         per_run: rows
             .iter()
             .map(|s| s.iter().map(|&i| v[i]).collect())
