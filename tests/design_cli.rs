@@ -364,3 +364,54 @@ fn array_engine_fixes() {
     assert_eq!(v["gwlp_exact"][3], "651");
     assert_eq!(v["gwlp_exact"][63], "1");
 }
+
+#[test]
+fn properties_of_a_printed_design_with_map_and_power() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("frac.csv");
+    let o = ricochet(&[
+        "design",
+        "fractional",
+        "--factors",
+        "4",
+        "--runs",
+        "8",
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(&csv, &o.stdout).unwrap();
+    let svg = dir.path().join("map.svg");
+    let v = json(&ricochet(&[
+        "design",
+        "properties",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+        "--effect",
+        "3",
+        "--sd",
+        "2",
+        "--format",
+        "json",
+    ]));
+    // 2^(4-1), D = ABC: resolution IV, one word of length 4; AB and CD share a column.
+    assert_eq!(v["resolution"], 4);
+    assert_eq!(
+        v["gwlp_exact"],
+        serde_json::json!(["1", "0", "0", "0", "1"])
+    );
+    assert_eq!(v["max_abs_correlation"], 1.0);
+    assert_eq!(v["error_df"], 3);
+    // Power of each factor: 8 runs, 2 levels, effect 3, sd 2, 3 error df (scipy 1.17.1:
+    // stats.ncf.sf(stats.f.isf(0.05, 1, 3), 1, 3, 8 * 9 / (2 * 2 * 4)) = 0.31645055569705627).
+    let p0 = v["power"][0]["power"].as_f64().unwrap();
+    assert!((p0 - 0.31645055569705627).abs() < 1e-6, "{p0}");
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    assert!(doc.contains("<svg") && doc.contains("A:B"));
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "A,B\n1,2\n1,x\n").unwrap();
+    let o = ricochet(&["design", "properties", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("bad.csv:3"), "{}", stderr(&o));
+}

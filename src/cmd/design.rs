@@ -45,6 +45,8 @@ pub enum DesignCommand {
     Dsd(kinds::DsdArgs),
     /// Power to detect a difference between level means at a given scatter.
     Power(kinds::PowerArgs),
+    /// Properties of any design CSV: GWLP, resolution, D-efficiency, correlation map, power.
+    Properties(kinds::PropertiesArgs),
 }
 
 /// Arguments of `design plan`.
@@ -87,6 +89,7 @@ pub fn run(args: DesignArgs) -> CmdResult {
         DesignCommand::Optimal(a) => kinds::optimal_cmd(a),
         DesignCommand::Dsd(a) => kinds::dsd_cmd(a),
         DesignCommand::Power(a) => kinds::power_cmd(a),
+        DesignCommand::Properties(a) => kinds::properties_cmd(a),
     }
 }
 

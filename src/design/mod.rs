@@ -47,6 +47,7 @@ pub mod fractional;
 pub mod galois;
 pub mod gwlp;
 pub mod interaction;
+pub mod matrix;
 pub mod optimal;
 pub mod power;
 pub mod properties;

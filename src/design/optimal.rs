@@ -550,6 +550,31 @@ mod tests {
     }
 
     #[test]
+    fn reaches_oapackage_doptimize_within_one_percent() {
+        // OApackage 2.7.21 `Doptimize(arraydata_t(2, N, 0, k), 40, [1, 0, 0], 0)` run on this
+        // machine (scripts/bench-oa prints the same): best D-efficiency of the main effects +
+        // two-factor interaction model, det(X'X/N)^(1/p) with X coded -1/+1.
+        for (n, k, theirs) in [
+            (12, 4, 0.857776598672955),
+            (16, 5, 1.0),
+            (20, 5, 0.9513656920021777),
+            (24, 6, 0.9170892831584698),
+            (28, 6, 0.9337967157401689),
+            (32, 7, 0.886799936718725),
+        ] {
+            let fs = (0..k).map(|i| f(&format!("x{i}=-1,1"))).collect();
+            let mut r = req(fs, n, Model::Interactions, Criterion::D);
+            r.starts = 40;
+            let d = optimal(&r).unwrap();
+            assert!(
+                d.d_efficiency >= 0.99 * theirs,
+                "N={n} k={k}: {} vs {theirs}",
+                d.d_efficiency
+            );
+        }
+    }
+
+    #[test]
     fn exclusions_remove_points_and_bad_ones_are_named() {
         let fs = vec![f("nose=steel,aluminium"), f("velocity_m_s=800,900,1000")];
         let e = Exclusion::parse("nose=aluminium & velocity_m_s>900", &fs).unwrap();

@@ -6,6 +6,7 @@
 //! owns drawing only: it computes no statistics and runs no model.
 
 mod contribution;
+mod correlation;
 mod critical_angle;
 mod half_normal;
 mod interaction;
@@ -15,6 +16,7 @@ pub mod svg_check;
 mod trajectory;
 
 pub use contribution::{contribution_svg, ContributionBar};
+pub use correlation::{correlation_svg, CorrelationMap};
 pub use critical_angle::{critical_angle_svg, CriticalCurve, PaperPoint, PaperRange};
 pub use half_normal::{half_normal_svg, HalfNormalPoint};
 pub use interaction::{interaction_svg, InteractionData};

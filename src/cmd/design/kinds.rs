@@ -10,11 +10,91 @@
 //!                         [--model main|interactions|quadratic] --seed S [--format ...]
 //! ricochet design dsd --factors K [--format csv|json|table]
 //! ricochet design power --runs N --levels S --effect E --sd SD [--error-df D] [--alpha A]
+//! ricochet design properties DESIGN.csv [--svg MAP.svg] [--effect E --sd SD [--alpha A]]
 //! ```
 
 use super::super::{print_json, CliError, CmdResult, Format};
-use crate::design::{dsd, fractional, optimal, power, rsm};
+use crate::design::{dsd, fractional, matrix, optimal, power, rsm};
 use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `design properties`.
+#[derive(Debug, Args)]
+pub struct PropertiesArgs {
+    /// Design CSV: a header of factor names, one run per line, numeric settings.
+    pub file: PathBuf,
+    /// Write the correlation colour map of main effects and two-factor interactions here.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Difference between two level means to detect (with --sd: adds each factor's power).
+    #[arg(long, requires = "sd")]
+    pub effect: Option<f64>,
+    /// Standard deviation of one run.
+    #[arg(long, requires = "effect")]
+    pub sd: Option<f64>,
+    /// Significance level of the power calculation.
+    #[arg(long, default_value_t = 0.05)]
+    pub alpha: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// Runs `design properties`.
+pub fn properties_cmd(a: PropertiesArgs) -> CmdResult {
+    let file = a.file.display().to_string();
+    let text = std::fs::read_to_string(&a.file)
+        .map_err(|e| CliError::input(format!("{file}: cannot read: {e}")))?;
+    let m = matrix::read_csv(&text, &file).map_err(CliError::input)?;
+    let ask = a.effect.zip(a.sd).map(|(effect, sd)| matrix::PowerAsk {
+        effect,
+        sd,
+        alpha: a.alpha,
+    });
+    let p = matrix::analyse(&m, ask).map_err(CliError::input)?;
+    if let Some(svg) = &a.svg {
+        if svg == &a.file {
+            return Err(CliError::input(format!(
+                "--svg {}: refusing to overwrite the input",
+                svg.display()
+            )));
+        }
+        let map = crate::plot::CorrelationMap {
+            terms: p.terms.clone(),
+            abs_r: p.abs_correlation.clone(),
+        };
+        let doc = crate::plot::correlation_svg(
+            &format!("{file}: |r| of main effects and two-factor interactions"),
+            &map,
+        )
+        .map_err(CliError::internal)?;
+        crate::io::write_atomic(svg, doc.as_bytes())?;
+    }
+    match a.format {
+        Format::Json => print_json(&p),
+        _ => {
+            println!("{file}: {} runs, {} factors", p.runs, p.factors.len());
+            println!("  GWLP A0..Ak       {}", p.gwlp_exact.join(" "));
+            println!(
+                "  resolution        {}",
+                p.resolution.map_or("none".into(), |r| r.to_string())
+            );
+            println!("  strength          {}", p.strength);
+            println!("  D-efficiency      {:.4} (main effects)", p.d_efficiency);
+            println!("  max |r| of terms  {:.4}", p.max_abs_correlation);
+            println!("  error df          {}", p.error_df);
+            for f in p.power.iter().flatten() {
+                println!(
+                    "  power {:<12} {}",
+                    f.factor,
+                    f.power
+                        .map_or("n/a (no error df)".into(), |v| format!("{v:.3}"))
+                );
+            }
+            Ok(())
+        }
+    }
+}
 
 /// Arguments of `design fractional`.
 #[derive(Debug, Args)]
