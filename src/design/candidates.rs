@@ -114,9 +114,13 @@ pub fn oa12_three_two() -> Result<OrthogonalArray, DesignError> {
         });
     }
     let mut data = Vec::with_capacity(12 * 5);
-    for r in 0..12 {
+    for r in 0..12usize {
         data.push((r / 4) as u8);
-        data.extend(chosen.iter().map(|&c| u8::from(cols[c][r] < 0)));
+        data.extend(
+            chosen
+                .iter()
+                .map(|&c| u8::from(cols[c].get(r).is_some_and(|&v| v < 0))),
+        );
     }
     verify(
         OrthogonalArray::new("OA(12, 3^1 2^4, 2)", vec![3, 2, 2, 2, 2], data)?,

@@ -343,8 +343,8 @@ impl Exchange<'_> {
     fn pass(&self, design: &mut [usize], ainv: &mut DMatrix<f64>) -> bool {
         let mut improved = false;
         let c = self.cand.nrows();
-        for i in 0..design.len() {
-            let xi = self.row(design[i]);
+        for slot in design.iter_mut() {
+            let xi = self.row(*slot);
             let axi = &*ainv * &xi;
             let di = xi.dot(&axi);
             if 1.0 - di <= 1e-10 {
@@ -358,7 +358,7 @@ impl Exchange<'_> {
             };
             let mut best = (cur, None);
             for j in 0..c {
-                if j == design[i] {
+                if j == *slot {
                     continue;
                 }
                 let xj = self.row(j);
@@ -379,7 +379,7 @@ impl Exchange<'_> {
             }
             if let Some((j, u, dj)) = best.1 {
                 *ainv = &a1 - (&u * u.transpose()) / (1.0 + dj);
-                design[i] = j;
+                *slot = j;
                 improved = true;
             }
         }

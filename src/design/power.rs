@@ -87,7 +87,7 @@ pub fn power(input: &PowerInput) -> Result<f64, PowerError> {
             "{levels} levels in {runs} runs: expected at least 2 levels and a run per level"
         )));
     }
-    if !(sd > 0.0 && sd.is_finite()) || !effect.is_finite() {
+    if !(sd > 0.0 && sd.is_finite() && effect.is_finite()) {
         return Err(PowerError::Domain(format!(
             "sd {sd}, effect {effect}: expected a positive sd and a finite effect"
         )));

@@ -224,7 +224,9 @@ pub fn properties(a: &OrthogonalArray) -> Properties {
         resolution: g.resolution(),
         gwlp: g.values(),
         gwlp_exact: g.exact_strings(),
-        d_efficiency: d_efficiency(a),
+        // Strength 2 makes the orthonormal contrasts mutually orthogonal (X'X = N I), so D = 1
+        // exactly; the QR (O(N p^2), 9e10 flops for OA(4096, 65, 64, 2)) is only needed below.
+        d_efficiency: if strength >= 2 { 1.0 } else { d_efficiency(a) },
         distinct_rows: distinct_rows(a),
     }
 }

@@ -266,7 +266,7 @@ fn hamming_weights(m: u32) -> Vec<num_bigint::BigInt> {
         }
         (0..b).fold(BigInt::from(1), |acc, i| acc * (a - i) / (i + 1))
     };
-    let (h, h1) = ((n - 1) / 2, (n + 1) / 2);
+    let (h, h1) = ((n - 1) / 2, n.div_ceil(2));
     (0..=n)
         .map(|w| {
             // Coefficient of y^w in (x+y)^n is C(n, w); in (x+y)^h (x-y)^h1 it is
@@ -319,4 +319,20 @@ fn resolution_is_exact_on_l64_and_l81() {
     assert_eq!((p.resolution, p.gwlp_exact[3].as_str()), (Some(3), "651"));
     let p = properties::properties(&catalogue::get("L81").unwrap());
     assert_eq!((p.resolution, p.gwlp_exact[3].as_str()), (Some(3), "1040"));
+}
+
+#[test]
+fn strength_two_shortcut_agrees_with_the_qr_d_efficiency() {
+    // properties() reports D = 1 without a QR at strength >= 2; the QR agrees on every
+    // catalogue array.
+    for a in catalogue::all() {
+        let p = properties::properties(&a);
+        assert!(p.strength >= 2);
+        assert_eq!(p.d_efficiency, 1.0);
+        assert!(
+            (properties::d_efficiency(&a) - 1.0).abs() < 1e-9,
+            "{}",
+            a.name()
+        );
+    }
 }

@@ -102,7 +102,7 @@ mod tests {
         };
         let svg = correlation_svg("test", &map).unwrap();
         assert!(svg.contains("A:B") && svg.contains("0.50"));
-        assert_eq!(svg.matches("<rect").count() >= 9, true);
+        assert!(svg.matches("<rect").count() >= 9);
         let bad = CorrelationMap {
             terms: vec!["A".into()],
             abs_r: vec![vec![f64::NAN]],
