@@ -260,7 +260,7 @@ fn ccd_and_bbd_textbook_sizes() {
         "csv",
     ]);
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert_eq!(text.lines().next(), Some("x1,x2,block"));
+    assert_eq!(text.lines().next(), Some("x1,x2"));
     assert_eq!(text.lines().count(), 1 + 4 + 4 + 3);
     assert_eq!(
         ricochet(&["design", "bbd", "--factors", "2"]).status.code(),

@@ -515,7 +515,9 @@ fn unknown_factor_is_an_error_with_its_line() {
 
 #[test]
 fn a_level_count_no_array_fits_is_an_error() {
-    let levels: Vec<String> = (1..=17).map(|i| format!("\"l{i}\"")).collect();
+    // 1200 levels: past every array, and the full factorial (10800 runs) past the 10000 limit
+    // (issue 18: `auto` weighs the full factorial, which 17 levels would fit in 153 runs).
+    let levels: Vec<String> = (1..=1200).map(|i| format!("\"l{i}\"")).collect();
     let body = GOOD.replace("array = \"L9\"", "array = \"auto\"").replace(
         "levels = [\"conical\", \"hemispherical\", \"ogive\"]",
         &format!("levels = [{}]", levels.join(", ")),

@@ -436,11 +436,12 @@ pub fn plan_with(
 ) -> Result<Choice, DesignError> {
     let inter = check_request(factors, interactions)?;
     let mut cands = candidates();
-    let counts: Vec<u8> = factors
+    // More than 255 levels fit no array (levels are bytes), the full factorial included.
+    let counts: Option<Vec<u8>> = factors
         .iter()
-        .map(|f| u8::try_from(f.level_count()).unwrap_or(u8::MAX))
+        .map(|f| u8::try_from(f.level_count()).ok())
         .collect();
-    let full = cand::full_factorial(&counts);
+    let full = counts.and_then(|c| cand::full_factorial(&c));
     if let Some(f) = &full {
         let at = cands.partition_point(|a| a.runs() <= f.runs());
         cands.insert(at, f.clone());

@@ -306,15 +306,21 @@ fn print_surface(d: &rsm::SurfaceDesign, format: Format) -> CmdResult {
     match format {
         Format::Json => print_json(d),
         f => {
+            // The block column only when the design is blocked (orthogonal alpha).
+            let blocked = d.block.iter().any(|&b| b != 1);
             let mut header: Vec<String> = (1..=d.factors).map(|i| format!("x{i}")).collect();
-            header.push("block".into());
+            if blocked {
+                header.push("block".into());
+            }
             let rows: Vec<Vec<String>> = d
                 .matrix
                 .iter()
                 .zip(&d.block)
                 .map(|(r, b)| {
                     let mut v: Vec<String> = r.iter().map(|x| format!("{x}")).collect();
-                    v.push(b.to_string());
+                    if blocked {
+                        v.push(b.to_string());
+                    }
                     v
                 })
                 .collect();
