@@ -343,8 +343,8 @@ impl Exchange<'_> {
     fn pass(&self, design: &mut [usize], ainv: &mut DMatrix<f64>) -> bool {
         let mut improved = false;
         let c = self.cand.nrows();
-        for i in 0..design.len() {
-            let xi = self.row(design[i]);
+        for slot in design.iter_mut() {
+            let xi = self.row(*slot);
             let axi = &*ainv * &xi;
             let di = xi.dot(&axi);
             if 1.0 - di <= 1e-10 {
@@ -358,7 +358,7 @@ impl Exchange<'_> {
             };
             let mut best = (cur, None);
             for j in 0..c {
-                if j == design[i] {
+                if j == *slot {
                     continue;
                 }
                 let xj = self.row(j);
@@ -379,7 +379,7 @@ impl Exchange<'_> {
             }
             if let Some((j, u, dj)) = best.1 {
                 *ainv = &a1 - (&u * u.transpose()) / (1.0 + dj);
-                design[i] = j;
+                *slot = j;
                 improved = true;
             }
         }
@@ -547,6 +547,31 @@ mod tests {
             assert_eq!(d.points.iter().filter(|p| p[0] == l).count(), 2);
         }
         assert!((d.d_efficiency - (4.0f64 / 27.0).powf(1.0 / 3.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn reaches_oapackage_doptimize_within_one_percent() {
+        // OApackage 2.7.21 `Doptimize(arraydata_t(2, N, 0, k), 40, [1, 0, 0], 0)` run on this
+        // machine (scripts/bench-oa prints the same): best D-efficiency of the main effects +
+        // two-factor interaction model, det(X'X/N)^(1/p) with X coded -1/+1.
+        for (n, k, theirs) in [
+            (12, 4, 0.857776598672955),
+            (16, 5, 1.0),
+            (20, 5, 0.9513656920021777),
+            (24, 6, 0.9170892831584698),
+            (28, 6, 0.9337967157401689),
+            (32, 7, 0.886799936718725),
+        ] {
+            let fs = (0..k).map(|i| f(&format!("x{i}=-1,1"))).collect();
+            let mut r = req(fs, n, Model::Interactions, Criterion::D);
+            r.starts = 40;
+            let d = optimal(&r).unwrap();
+            assert!(
+                d.d_efficiency >= 0.99 * theirs,
+                "N={n} k={k}: {} vs {theirs}",
+                d.d_efficiency
+            );
+        }
     }
 
     #[test]
