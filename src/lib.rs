@@ -22,4 +22,5 @@ pub mod progress;
 pub mod report;
 pub mod stats;
 pub mod study;
+pub mod sweep;
 pub mod table;

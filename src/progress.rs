@@ -24,6 +24,27 @@ impl Progress {
         Progress { bar: Some(bar) }
     }
 
+    /// Like [`Progress::new`], with the rate and the estimated time left (long runs: sweeps).
+    pub fn with_eta(len: u64, what: &str, quiet: bool) -> Progress {
+        let p = Progress::new(len, what, quiet);
+        if let Some(b) = &p.bar {
+            let style = ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} {per_sec} elapsed {elapsed} ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> ");
+            b.set_style(style);
+        }
+        p
+    }
+
+    /// Advances by `n` steps.
+    pub fn inc_by(&self, n: u64) {
+        if let Some(b) = &self.bar {
+            b.inc(n);
+        }
+    }
+
     /// Whether a bar is being drawn.
     pub fn visible(&self) -> bool {
         self.bar.is_some()

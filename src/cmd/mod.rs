@@ -20,6 +20,7 @@ pub mod run;
 pub mod selftest;
 pub mod simulate;
 pub mod summary;
+pub mod sweep;
 pub mod velocity;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -149,6 +150,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Redraw a report folder from its results.json without rerunning the study.
     Report(report::ReportArgs),
+    /// Monte Carlo ricochet-probability sweeps: run (sharded), merge, report, Slurm scripts.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Parses the command line, runs the subcommand and returns the process exit code.
@@ -170,6 +173,7 @@ pub fn main() -> i32 {
         Command::Selftest(args) => selftest::run(args),
         Command::Run(args) => run::run(args),
         Command::Report(args) => report::run(args),
+        Command::Sweep(args) => sweep::run(args),
     };
     match result {
         Ok(()) => EXIT_OK,

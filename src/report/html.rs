@@ -22,7 +22,8 @@ pub(crate) fn escape(s: &str) -> String {
     o
 }
 
-const CSS: &str = "body{font-family:system-ui,sans-serif;margin:2rem auto;max-width:1100px;padding:0 1rem;color:#222;line-height:1.45}\
+/// The stylesheet of every HTML page (study reports and sweep reports).
+pub(crate) const CSS: &str = "body{font-family:system-ui,sans-serif;margin:2rem auto;max-width:1100px;padding:0 1rem;color:#222;line-height:1.45}\
 h1{font-size:1.6rem;margin-bottom:.2rem}h2{font-size:1.2rem;margin-top:2rem;border-bottom:1px solid #ccc}\
 .answer{background:#eef6fb;border-left:4px solid #0072b2;padding:.7rem 1rem;font-size:1.1rem}\
 .warn{background:#fff4e5;border-left:4px solid #d55e00;padding:.5rem 1rem}\

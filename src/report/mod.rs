@@ -14,6 +14,7 @@ mod tables;
 mod types;
 
 pub use folder::{read_results, read_results_text, write_report, write_report_keeping};
+pub(crate) use html::{escape as escape_html, CSS as HTML_CSS};
 pub use tables::{fmt_num, poly_text, Cell, Table};
 pub use types::*;
 
