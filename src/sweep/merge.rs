@@ -115,7 +115,17 @@ pub fn check_parts(dir: &Path) -> Result<(Vec<PartMeta>, Sweep), SweepError> {
             &reference.hash[..reference.hash.len().min(12)]
         )));
     }
-    let n = reference.shard.count;
+    // The shard count most parts agree on (the smallest on a tie); name the others.
+    let mut counts: BTreeMap<u64, usize> = BTreeMap::new();
+    for m in &metas {
+        *counts.entry(m.shard.count).or_default() += 1;
+    }
+    let most = counts.values().copied().max().unwrap_or(0);
+    let n = *counts
+        .iter()
+        .find(|(_, &v)| v == most)
+        .expect("at least one part")
+        .0;
     let odd: Vec<String> = metas
         .iter()
         .filter(|m| m.shard.count != n)
@@ -123,10 +133,8 @@ pub fn check_parts(dir: &Path) -> Result<(Vec<PartMeta>, Sweep), SweepError> {
         .collect();
     if !odd.is_empty() {
         return Err(SweepError::Parts(format!(
-            "parts of another split: {}; {} is shard {}",
-            odd.join(", "),
-            reference.path.display(),
-            reference.shard
+            "parts of another split: {}; the other parts are shards of {n}",
+            odd.join(", ")
         )));
     }
     let mut by_index: BTreeMap<u64, Vec<&PartMeta>> = BTreeMap::new();

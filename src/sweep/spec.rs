@@ -478,6 +478,19 @@ pub fn key_line(text: &str, table: &str, key: &str) -> Option<usize> {
     None
 }
 
+/// Adds to an unknown-distribution message that posterior draws are not available: none of the
+/// shipped parameter sets carries a posterior (calibration is a least-squares fit).
+fn posterior_note(message: String) -> String {
+    if message.contains("`posterior`") {
+        format!(
+            "{message}; draws from a calibrated set's posterior are not available: no shipped \
+             parameter set has one (`ricochet model calibrate` is a least-squares fit)"
+        )
+    } else {
+        message
+    }
+}
+
 /// The dotted key assigned on line `line` (`sweep.samples`), when the line assigns one.
 fn key_at_line(text: &str, line: usize) -> Option<String> {
     let mut table = String::new();
@@ -537,7 +550,7 @@ pub fn parse(text: &str, origin: &Path, samples: Option<u64>) -> Result<Sweep, S
             path: origin.to_path_buf(),
             line,
             key: line.and_then(|l| key_at_line(text, l)),
-            message: e.message().trim().replace('\n', " "),
+            message: posterior_note(e.message().trim().replace('\n', " ")),
         }
     })?;
     let ck = Checker { text, path: origin };
