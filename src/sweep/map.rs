@@ -25,7 +25,7 @@ pub struct ProbabilityMap {
 /// One contour segment: two (x, y) points.
 pub type Segment = [(f64, f64); 2];
 
-/// Contour segments of `z[i][j]` at (xs[i], ys[j]) for `level`, by marching squares; a saddle
+/// Contour segments of `z[i][j]` at `(xs[i], ys[j])` for `level`, by marching squares; a saddle
 /// square is resolved by the mean of its corners.
 pub fn contour(xs: &[f64], ys: &[f64], z: &[Vec<f64>], level: f64) -> Vec<Segment> {
     let mut out = Vec::new();
