@@ -10,8 +10,8 @@
 //! row per cell (`keep = "summary"`), and the sweep's hash and canonical JSON in its metadata.
 
 use super::parts::{self, CellSummary, PartMeta};
-use super::spec::{Keep, Sweep};
 use super::streams::normal_quantile;
+use super::types::{Keep, Sweep};
 use super::{Shard, SweepError};
 use polars::io::parquet::write::KeyValueMetadata;
 use polars::prelude::*;

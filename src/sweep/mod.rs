@@ -6,10 +6,11 @@
 //! probability map beside the deterministic critical-angle curve; Slurm job-array scripts run
 //! the shards on a cluster.
 //!
-//! Owns: the spec format ([`spec`]), the random streams ([`streams`]), the one adapter through
-//! which every sweep calls the penetration model ([`model`]), the shard runner ([`runner`]),
-//! the part files ([`parts`]), the merge ([`merge`]), the report ([`report`], [`map`]) and the
-//! Slurm scripts ([`slurm`]). It knows nothing of the CLI.
+//! Owns: the spec format ([`spec`]) and the resolved sweep ([`types`]), the random streams
+//! ([`streams`]), the one adapter through which every sweep calls the penetration model
+//! ([`model`]), the shard runner ([`runner`]), the part files ([`parts`]), the merge
+//! ([`merge`]), the report ([`report`], [`map`]) and the Slurm scripts ([`slurm`]). It knows
+//! nothing of the CLI.
 //!
 //! # Example
 //! ```no_run
@@ -31,8 +32,9 @@ pub mod runner;
 pub mod slurm;
 pub mod spec;
 pub mod streams;
+pub mod types;
 
-pub use spec::{Distribution, Input, Keep, Level, Sweep};
+pub use types::{Distribution, Input, Inputs, Keep, Level, Sweep};
 
 use std::fmt;
 use std::path::PathBuf;

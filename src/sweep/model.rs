@@ -4,7 +4,7 @@
 //! input types is re-pointed here and nowhere else. The target's strength coefficient S follows
 //! its strength by Forrestal's fit (`Target::new`), as in `ricochet simulate --target-fc-mpa`.
 
-use super::spec::Inputs;
+use super::types::Inputs;
 use crate::model::{
     self, Material, Mode, ModelError, ModelParams, Nose, Outcome, Prepared, Projectile,
     ProjectileSpec, Target,

@@ -5,7 +5,7 @@
 //! per-cell summary both the runner and the merge compute.
 
 use super::model::ShotResult;
-use super::spec::{Input, Keep, Level, Sweep};
+use super::types::{Input, Keep, Level, Sweep};
 use super::{Shard, SweepError};
 use crate::stats::sum::NeumaierSum;
 use polars::io::parquet::write::{BatchedWriter, KeyValueMetadata};

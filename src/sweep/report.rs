@@ -6,7 +6,7 @@
 use super::map::{probability_map_svg, ProbabilityMap};
 use super::merge::read_result;
 use super::model as adapter;
-use super::spec::{Input, Keep, Level, Sweep};
+use super::types::{Input, Keep, Level, Sweep};
 use super::SweepError;
 use crate::report::{escape_html, fmt_num, HTML_CSS};
 use polars::prelude::*;

@@ -6,8 +6,8 @@
 
 use super::model::{self as adapter, CellModel};
 use super::parts::{self, CellSummary, PartWriter, SampleRow};
-use super::spec::{Keep, Sweep};
 use super::streams;
+use super::types::{Keep, Sweep};
 use super::{Shard, SweepError};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 //! spec hash are left out of the array, so after a failed task only that task runs again.
 
 use super::runner::existing_part;
-use super::spec::Sweep;
+use super::types::Sweep;
 use super::{Shard, SweepError};
 use std::path::{Path, PathBuf};
 

@@ -7,7 +7,7 @@
 //! u in (0, 1) with 53 random bits (never 0 or 1) and a standard normal z = Phi^-1(u) by
 //! inversion, so each input's draw is one word whatever the distribution.
 
-use super::spec::{Inputs, Scatter};
+use super::types::{Inputs, Scatter};
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use statrs::distribution::{ContinuousCDF, Normal};
