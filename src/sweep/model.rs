@@ -1,8 +1,9 @@
 //! The one adapter between sweeps and the penetration model: every call the sweep stage makes
-//! into `crate::model` is in this file (building a projectile, target and parameter set from a
-//! cell's or a sample's inputs, one shot, one critical angle), so that a change of the model's
-//! input types is re-pointed here and nowhere else. The target's strength coefficient S follows
-//! its strength by Forrestal's fit (`Target::new`), as in `ricochet simulate --target-fc-mpa`.
+//! into `crate::model` is in this file (loading a parameter set; building a projectile, target
+//! and parameter set from a cell's or a sample's inputs; one shot; one critical angle), so that
+//! a change of the model's input types is re-pointed here and nowhere else. The target's
+//! strength coefficient S follows its strength by Forrestal's fit (`Target::new`), as in
+//! `ricochet simulate --target-fc-mpa`.
 
 use super::types::Inputs;
 use crate::model::{
@@ -39,6 +40,16 @@ pub fn is_input_error(e: &ModelError) -> bool {
         e,
         ModelError::Domain(_) | ModelError::Params { .. } | ModelError::StepLimit(_)
     )
+}
+
+/// The shipped calibrated parameter set (params/default.toml).
+pub fn default_params() -> ModelParams {
+    ModelParams::default_calibrated()
+}
+
+/// Reads a parameter set; the error is the model's one-line message naming the file.
+pub fn load_params(path: &std::path::Path) -> Result<ModelParams, String> {
+    ModelParams::load(path).map_err(|e| e.to_string())
 }
 
 fn prepare(inp: &Inputs, params: &ModelParams) -> Result<Prepared, ModelError> {

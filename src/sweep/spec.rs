@@ -303,7 +303,7 @@ fn load_params(
 ) -> Result<(ModelParams, String), SweepError> {
     match &m.params {
         None => Ok((
-            ModelParams::default_calibrated(),
+            adapter::default_params(),
             "shipped default (params/default.toml)".to_string(),
         )),
         Some(rel) => {
@@ -312,8 +312,7 @@ fn load_params(
                 .filter(|d| !d.as_os_str().is_empty())
                 .map(|d| d.join(rel))
                 .unwrap_or_else(|| PathBuf::from(rel));
-            let params =
-                ModelParams::load(&p).map_err(|e| ck.err("model", "params", e.to_string()))?;
+            let params = adapter::load_params(&p).map_err(|e| ck.err("model", "params", e))?;
             Ok((params, rel.clone()))
         }
     }
