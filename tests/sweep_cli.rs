@@ -249,6 +249,11 @@ fn bad_specs_exit_2_naming_file_line_and_key() {
         2,
     );
     assert!(err.contains("--shard"), "{err}");
+    let err = fails(
+        &["sweep", "run", s(&spec), "--samples", "0", "--out", s(&out)],
+        2,
+    );
+    assert!(err.contains("--samples 0"), "{err}");
 }
 
 #[test]

@@ -261,6 +261,11 @@ pub fn parse(text: &str, origin: &Path, samples: Option<u64>) -> Result<Sweep, S
     if meta.title.trim().is_empty() {
         return Err(ck.err("sweep", "title", "empty: give the report a title"));
     }
+    if let Some(n) = samples.filter(|n| !(1..=MAX_SAMPLES).contains(n)) {
+        return Err(SweepError::Usage(format!(
+            "--samples {n}: expected 1 to {MAX_SAMPLES} samples per cell"
+        )));
+    }
     let samples = samples.unwrap_or(meta.samples);
     if !(1..=MAX_SAMPLES).contains(&samples) {
         return Err(ck.err(
