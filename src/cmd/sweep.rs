@@ -9,11 +9,12 @@
 //! ```
 //! Parses, calls `crate::sweep` and prints; the spec format is in designs/sweeps/README.md.
 
-use super::grid::{render, Align};
-use super::{CliError, CmdResult, Format};
+use super::{CliError, CmdResult};
+use crate::format::csv_row;
 use crate::progress::Progress;
 use crate::sweep::{self, merge, report, runner, slurm, Shard, SweepError};
 use clap::{Args, Subcommand, ValueEnum};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// `sweep` arguments.
@@ -180,21 +181,19 @@ fn merge_cmd(a: MergeArgs) -> CmdResult {
         merge::write_result(out, &merged).map_err(cli_err)?;
     }
     if a.format == MergeFormat::Csv {
-        let headers = merge::headers(&merged.frame);
-        let h: Vec<&str> = headers.iter().map(String::as_str).collect();
+        let mut out = std::io::stdout().lock();
+        let mut text = csv_row(&merge::headers(&merged.frame));
+        text.push('\n');
         let n = merged.frame.height();
         const CHUNK: usize = 20_000;
         let mut lo = 0;
         loop {
-            let rows = merge::text_rows(&merged.frame, lo, lo + CHUNK).map_err(cli_err)?;
-            let text = render(Format::Csv, &h, &rows, Align::Left);
-            // The table printer writes the header each time: keep the first one only.
-            let body = if lo == 0 {
-                text.as_str()
-            } else {
-                text.split_once('\n').map(|x| x.1).unwrap_or("")
-            };
-            print!("{body}");
+            for row in merge::text_rows(&merged.frame, lo, lo + CHUNK).map_err(cli_err)? {
+                text.push_str(&csv_row(&row));
+                text.push('\n');
+            }
+            out.write_all(text.as_bytes()).map_err(CliError::internal)?;
+            text.clear();
             lo += CHUNK;
             if lo >= n {
                 break;

@@ -1,15 +1,12 @@
 //! The one adapter between sweeps and the penetration model: every call the sweep stage makes
 //! into `crate::model` is in this file (loading a parameter set; building a projectile, target
 //! and parameter set from a cell's or a sample's inputs; one shot; one critical angle), so that
-//! a change of the model's input types is re-pointed here and nowhere else. The target's
-//! strength coefficient S follows its strength by Forrestal's fit (`Target::new`), as in
-//! `ricochet simulate --target-fc-mpa`.
+//! a change of the model's input types is re-pointed here and nowhere else. Inputs become a
+//! [`Condition`], the model's one input type, so defaults and preparation are the model's own
+//! (the target's S follows its strength by Forrestal's fit, as in `ricochet simulate`).
 
 use super::types::Inputs;
-use crate::model::{
-    self, Material, Mode, ModelError, ModelParams, Nose, Outcome, Prepared, Projectile,
-    ProjectileSpec, Target,
-};
+use crate::model::{self, Condition, Mode, ModelError, ModelParams, Outcome, Prepared};
 
 /// The paper's shank diameter, mm (10 mm).
 pub const PAPER_DIAMETER_MM: f64 = model::geometry::PAPER_DIAMETER_M * 1e3;
@@ -49,24 +46,27 @@ pub fn default_params() -> ModelParams {
 
 /// Reads a parameter set; the error is the model's one-line message naming the file.
 pub fn load_params(path: &std::path::Path) -> Result<ModelParams, String> {
-    ModelParams::load(path).map_err(|e| e.to_string())
+    model::condition::load_params(Some(path)).map_err(|e| e.to_string())
+}
+
+/// The model's condition of `inp` (every input set; the rest at the model's defaults).
+fn condition(inp: &Inputs) -> Condition {
+    Condition {
+        nose: inp.nose.clone(),
+        material: inp.material.clone(),
+        velocity_m_s: inp.velocity_m_s,
+        obliquity_deg: inp.obliquity_deg,
+        diameter_mm: Some(inp.diameter_mm),
+        mass_g: inp.mass_g,
+        target_fc_mpa: Some(inp.target_fc_mpa),
+        target_density_kg_m3: Some(inp.target_density_kg_m3),
+        yaw_deg: Some(inp.yaw_deg),
+        ..Condition::default()
+    }
 }
 
 fn prepare(inp: &Inputs, params: &ModelParams) -> Result<Prepared, ModelError> {
-    let spec = ProjectileSpec {
-        nose: Nose::from_name(&inp.nose)?,
-        material: Material::from_name(&inp.material)?,
-        diameter_m: inp.diameter_mm / 1e3,
-        mass_kg: inp.mass_g.map(|g| g / 1e3),
-        length_m: None,
-        cg_from_tip_m: None,
-    };
-    let projectile = Projectile::new(&spec)?;
-    let fc_pa = inp.target_fc_mpa * 1e6;
-    let target = Target::new(fc_pa, inp.target_density_kg_m3);
-    let mut params = params.clone();
-    params.yaw_deg = inp.yaw_deg;
-    Prepared::new(&projectile, &target, &params)
+    condition(inp).prepare(params)
 }
 
 /// Checks that the model accepts `inp` (geometry, target, yaw and the shot's domain); the error
@@ -131,6 +131,7 @@ pub fn critical_angle_deg(inp: &Inputs, params: &ModelParams) -> Result<Option<f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::{Nose, Projectile, ProjectileSpec, Target};
 
     fn paper(v: f64, b: f64) -> Inputs {
         Inputs {

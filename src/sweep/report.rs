@@ -8,7 +8,8 @@ use super::merge::read_result;
 use super::model as adapter;
 use super::types::{Input, Keep, Level, Sweep};
 use super::SweepError;
-use crate::report::{escape_html, fmt_num, HTML_CSS};
+use crate::format::{csv_row, html_escape as escape_html};
+use crate::report::{fmt_num, HTML_CSS};
 use polars::prelude::*;
 use rayon::prelude::*;
 use std::path::Path;
@@ -277,24 +278,38 @@ fn facts(sweep: &Sweep, result: &Path) -> Vec<(String, String)> {
 }
 
 fn cells_csv(sections: &[MapSection]) -> String {
-    let mut o = String::from(
-        "map,velocity_m_s,obliquity_deg,cell,n_samples,p_ricochet,wilson_low,wilson_high,mean_depth_m,mean_exit_angle_deg\n",
-    );
+    let header = [
+        "map",
+        "velocity_m_s",
+        "obliquity_deg",
+        "cell",
+        "n_samples",
+        "p_ricochet",
+        "wilson_low",
+        "wilson_high",
+        "mean_depth_m",
+        "mean_exit_angle_deg",
+    ];
+    let mut o = csv_row(&header);
+    o.push('\n');
     for s in sections {
         for (v, b, r) in &s.cells {
-            o.push_str(&format!(
-                "{},{v},{b},{},{},{},{},{},{},{}\n",
-                s.label.replace(',', ";"),
-                r.cell,
-                r.n_samples,
-                r.p,
-                r.wilson.0,
-                r.wilson.1,
-                r.mean_depth_m,
+            let row = [
+                s.label.clone(),
+                v.to_string(),
+                b.to_string(),
+                r.cell.to_string(),
+                r.n_samples.to_string(),
+                r.p.to_string(),
+                r.wilson.0.to_string(),
+                r.wilson.1.to_string(),
+                r.mean_depth_m.to_string(),
                 r.mean_exit_angle_deg
                     .map(|a| a.to_string())
-                    .unwrap_or_default()
-            ));
+                    .unwrap_or_default(),
+            ];
+            o.push_str(&csv_row(&row));
+            o.push('\n');
         }
     }
     o
