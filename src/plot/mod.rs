@@ -168,6 +168,22 @@ pub(crate) type CategoryChart<'a, 'b> = ChartContext<
     >,
 >;
 
+/// The house style's chart frame: caption of `title_px`, 12 px margin, label areas of 44 px
+/// (x) and 60 px (y).
+fn house_builder<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    title: &str,
+    title_px: u32,
+) -> ChartBuilder<'a, 'static, SVGBackend<'b>> {
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .caption(title, (FONT, title_px))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(60);
+    builder
+}
+
 /// Builds a numeric chart in the house style (caption of `title_px`, 12 px margin, label areas
 /// of 44 and 60 px) and draws its mesh with few-digit ticks and both axis names.
 pub(crate) fn numeric_chart<'a, 'b>(
@@ -179,12 +195,7 @@ pub(crate) fn numeric_chart<'a, 'b>(
     x_desc: &str,
     y_desc: &str,
 ) -> Result<NumericChart<'a, 'b>, Box<dyn std::error::Error>> {
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, (FONT, title_px))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x, y)?;
+    let mut chart = house_builder(root, title, title_px).build_cartesian_2d(x, y)?;
     chart
         .configure_mesh()
         .x_label_formatter(&tick)
@@ -209,12 +220,7 @@ pub(crate) fn category_chart<'a, 'b>(
     y_desc: &str,
 ) -> Result<CategoryChart<'a, 'b>, Box<dyn std::error::Error>> {
     let n = labels.len();
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, (FONT, title_px))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(categories(n), y)?;
+    let mut chart = house_builder(root, title, title_px).build_cartesian_2d(categories(n), y)?;
     let fmt = move |v: &SegmentValue<usize>| match v {
         SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
             labels.get(*i).cloned().unwrap_or_default()

@@ -46,6 +46,11 @@ pub struct ExactResponses {
     pub rows: Vec<(usize, f64)>,
 }
 
+/// A name or unit the study gives, else the source's default.
+fn or_default(given: &Option<String>, default: &str) -> String {
+    given.clone().unwrap_or_else(|| default.to_string())
+}
+
 /// Collects the responses of every run of `plan`.
 pub fn collect(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, StudyError> {
     let r = &study.spec.response;
@@ -194,11 +199,8 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
         per_run,
         notes,
         warnings,
-        name: r
-            .name
-            .clone()
-            .unwrap_or_else(|| "critical_obliquity_deg".into()),
-        unit: r.unit.clone().unwrap_or_else(|| "deg".into()),
+        name: or_default(&r.name, "critical_obliquity_deg"),
+        unit: or_default(&r.unit, "deg"),
         source: format!(
             "the penetration model (critical ricochet obliquity, {} parameter set, C40 target)",
             if study.spec.model.params.is_some() {
@@ -452,11 +454,8 @@ fn from_outcomes(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
         per_run,
         notes,
         warnings: left_out,
-        name: r
-            .name
-            .clone()
-            .unwrap_or_else(|| "critical_obliquity_deg".into()),
-        unit: r.unit.clone().unwrap_or_else(|| "deg".into()),
+        name: or_default(&r.name, "critical_obliquity_deg"),
+        unit: or_default(&r.unit, "deg"),
         source: format!(
             "shot outcomes in {} ({link:?} fit of P(ricochet) against '{ob}', 50 % point)",
             path.display()
@@ -510,11 +509,8 @@ fn from_velocity(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
             .map(|s| vec![format!("{} shot(s)", s.len())])
             .collect(),
         warnings: left_out,
-        name: r
-            .name
-            .clone()
-            .unwrap_or_else(|| "impact_velocity_m_s".into()),
-        unit: r.unit.clone().unwrap_or_else(|| "m/s".into()),
+        name: or_default(&r.name, "impact_velocity_m_s"),
+        unit: or_default(&r.unit, "m/s"),
         source: format!(
             "foil-screen timings in {} (velocity at the target face, data-stage checks applied)",
             path.display()
