@@ -1,6 +1,7 @@
 //! Benchmarks of the orthogonal-array engine and the design kinds of issue 18: building
 //! OA(81, 40, 3, 2), OA(243, 121, 3, 2) and OA(1024, 341, 4, 2) (Rao-Hamming) with their
-//! strength and GWLP; the exact GWLP and the main-effects D-efficiency of OA(4096, 65, 64, 2);
+//! strength and GWLP; the exact GWLP and everything `oa verify` computes for OA(4096, 65, 64, 2)
+//! (no QR there: D = 1 at strength 2; the 4096 x 4096 QR it used to run took minutes);
 //! the minimum-aberration search for 15 factors in 64 runs; a 30-run D-optimal design over a
 //! 500-point candidate set. `scripts/bench-oa` runs this and OApackage on the same arrays and
 //! prints the ratios.
@@ -35,8 +36,8 @@ fn wide(c: &mut Criterion) {
     let mut g = c.benchmark_group("oa4096_64");
     g.sample_size(10);
     g.bench_function("gwlp", |b| b.iter(|| black_box(gwlp::gwlp(black_box(&a)))));
-    g.bench_function("d_efficiency", |b| {
-        b.iter(|| black_box(properties::d_efficiency(black_box(&a))))
+    g.bench_function("properties", |b| {
+        b.iter(|| black_box(properties::properties(black_box(&a))))
     });
     g.finish();
 }
