@@ -337,6 +337,7 @@ fn array_engine_fixes() {
         vec!["--family", "hadamard", "--runs", "2"],
         vec!["--family", "replacement", "--runs", "4"],
         vec!["--family", "replacement", "--runs", "8"],
+        vec!["--family", "replacement", "--runs", "128"],
     ] {
         let mut a = vec!["oa", "construct"];
         a.extend(&args);

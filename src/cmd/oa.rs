@@ -231,12 +231,14 @@ fn construct(c: &ConstructArgs) -> Result<OrthogonalArray, CliError> {
                 )));
             }
             let n = runs.trailing_zeros() as usize;
-            let four = c.four_level.unwrap_or(max_four_level(n));
-            FourLevelGrouping {
-                n,
-                four_level: four,
+            match c.four_level {
+                Some(four) => FourLevelGrouping {
+                    n,
+                    four_level: four,
+                }
+                .build(),
+                None => FourLevelGrouping::largest(n),
             }
-            .build()
         }
         Family::DifferenceScheme => {
             let runs = need(c.runs, "--runs N (18, 36, 50 or 54)", "difference-scheme")?;

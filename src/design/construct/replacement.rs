@@ -84,6 +84,23 @@ pub fn max_four_level(n: usize) -> usize {
 }
 
 impl FourLevelGrouping {
+    /// The array with the most 4-level columns the search reaches in 2^n runs: it tries
+    /// [`max_four_level`] first and steps down. For n <= 6 that is the maximum; for n = 7 the
+    /// depth-first search finds 25 of the 41 disjoint triples known to exist.
+    pub fn largest(n: usize) -> Result<OrthogonalArray, DesignError> {
+        let mut last = None;
+        for m in (0..=max_four_level(n)).rev() {
+            match (Self { n, four_level: m }).build() {
+                Ok(a) => return Ok(a),
+                Err(e) => last = Some(e),
+            }
+        }
+        Err(last.unwrap_or(DesignError::Parameters {
+            construction: "replacement".into(),
+            detail: format!("2^{n} runs: expected 2 <= n <= 7"),
+        }))
+    }
+
     fn levels(&self) -> Vec<u8> {
         let two = (1usize << self.n) - 1 - 3 * self.four_level;
         let mut lv = vec![2u8; two];
