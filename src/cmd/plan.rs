@@ -1,22 +1,25 @@
 //! `ricochet plan`: sequential critical-angle tests, their comparison, and range-day run sheets.
 //!
 //! ```text
-//! ricochet plan next --method bruceton|langlie|neyer|3pod --history shots.csv
+//! ricochet plan next --method bruceton|langlie|neyer|3pod|bayes --history shots.csv
 //!     [--condition nose=ogive,material=35CrMnSi,velocity_m_s=900] [--params params.toml]
-//!     [--low DEG --high DEG] [--sigma-guess DEG] [--prior-width-deg 8]
-//!     [--target-half-width-deg 2] [--max-shots 60] [--link logit|probit] [--format json]
-//! ricochet plan compare [--methods bruceton,langlie,neyer,3pod] [--series 200] [--seed 1]
-//!     [--scatter-deg 2 | --velocity-sd-m-s 10 --yaw-sd-deg 1] [--response normal|logistic]
-//!     [--conditions l9 | --conditions "c1;c2;..." | --condition ...] [--model-error-deg 3]
-//!     [--target-half-width-deg 2] [--out DIR]
+//!     [--low DEG --high DEG] [--sigma-guess DEG] [--prior-width-deg 8] [--prior-sd-deg 3.6]
+//!     [--target-half-width-deg 2] [--max-shots 60] [--link logit|probit]
+//!     [--interval bayes|lr] [--format table|json|csv|markdown]
+//! ricochet plan compare [--methods bruceton,langlie,neyer,3pod,bayes] [--series 200] [--seed 1]
+//!     [--intervals bayes,lr] [--scatter-deg 2 | --velocity-sd-m-s 10 --yaw-sd-deg 1]
+//!     [--response normal|logistic] [--conditions l9 | --conditions "c1;c2;..." | --condition ...]
+//!     [--prior-sd-deg 3.6] [--model-error-deg DEG] [--target-half-width-deg 2] [--out DIR] [--quiet]
 //! ricochet plan sheet [--factor obliquity_deg=55,60,65 ...] [--fixed nose=ogive,velocity_m_s=900]
 //!     [--replicates 1] [--seed 1] [--log earlier.csv] [--spacing-m 1.0] --out DIR
+//! ricochet plan sheet --method bayes --condition ... [--history shots.csv] --out DIR
 //! ```
-//! `plan next` prints `next_obliquity_deg`, `stop` and `estimate` (null until events and
-//! non-events overlap). The bracket comes from `--low/--high`, else from the model for
-//! `--condition` (seeding), else the generic 30-89 deg. `plan compare` pools the paper's nine L9
-//! conditions by default (per condition and pooled); `--condition` runs one. The study file format (`src/study.rs`)
-//! was not ready when `plan sheet` was written, so the sheet takes its design from flags.
+//! `plan next` prints `next_obliquity_deg`, `stop`, `stop_reason` and `estimate` (null until both
+//! outcomes have occurred). The bracket comes from `--low/--high`, else from the model for
+//! `--condition` (seeding), else the generic 30-89 deg; the Bayesian design's prior from the
+//! model's predictive distribution for `--condition`, else the bracket. `plan compare` pools the
+//! nine runs of the paper's L9 study (read from the embedded designs/xue2016-l9.toml) by default.
+//! This file parses, calls [`crate::plan`] and prints.
 
 use super::grid::{number_cell, print_rows};
 use super::simulate::print_record;
@@ -26,32 +29,26 @@ use crate::design::assign::Factor;
 use crate::io::{refuse_to_overwrite, write_atomic};
 use crate::model::ModelError;
 use crate::plan::history::read_history;
+use crate::plan::next::{self as plan_next, NextAnswer, NextRequest, GENERIC_BRACKET_DEG};
+use crate::plan::prior::{PhysicsPrior, PriorSource};
+use crate::plan::scatter::derived_scatter_deg;
 use crate::plan::seed::{self, Condition};
 use crate::plan::simulate::{
-    compare, comparison_svg, CompareCondition, CompareOptions, CompareRow, Reduction, Response,
+    compare_with_progress, comparison_svg, series_count, CompareCondition, CompareOptions,
+    CompareRow, Comparison, Reduction, Response,
 };
-use crate::plan::{bruceton, design, sheet, Method, PlanError, Start, StopRule};
+use crate::plan::{sheet, IntervalMethod, Method, PlanError, StopRule};
+use crate::progress::Progress;
 use clap::{Args, Subcommand};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
-/// The generic bracket used without a model or explicit bracket, deg.
-const GENERIC_BRACKET_DEG: [f64; 2] = [30.0, 89.0];
-
-/// The default condition set of `plan compare`: the nine runs of the paper's L9(3^4) study
-/// (Xue, Shen & Wang 2016, Tables 5 and 6; designs/xue2016-l9.toml), nose, material and velocity
-/// in columns 1-3 in the paper's row order. Taken whole, not chosen by how seeding fares there.
-const L9_CONDITIONS: [&str; 9] = [
-    "nose=conical,material=aluminium,velocity_m_s=800",
-    "nose=conical,material=35CrMnSi,velocity_m_s=900",
-    "nose=conical,material=tungsten,velocity_m_s=1000",
-    "nose=hemispherical,material=aluminium,velocity_m_s=900",
-    "nose=hemispherical,material=35CrMnSi,velocity_m_s=1000",
-    "nose=hemispherical,material=tungsten,velocity_m_s=800",
-    "nose=ogive,material=aluminium,velocity_m_s=1000",
-    "nose=ogive,material=35CrMnSi,velocity_m_s=800",
-    "nose=ogive,material=tungsten,velocity_m_s=900",
-];
+/// The text of `plan compare --help` about the interval (measured figures, see the README).
+const INTERVAL_HELP: &str = "Interval methods to compare, each also the stop rule's interval of its rows: \
+bayes (default: the 95 % equal-tailed posterior interval, mu flat on 0-89.9 deg for the classical designs \
+or the design's prior for bayes, log sigma ~ N(ln sigma-guess, 1)) or lr (profile likelihood ratio). \
+Measured at the stop by `plan compare --series 200 --seed 1 --intervals bayes,lr`: bayes covers \
+MEASURED_BAYES, lr MEASURED_LR";
 
 /// `plan` arguments.
 #[derive(Debug, Clone, Args)]
@@ -72,6 +69,44 @@ pub enum PlanCommand {
     Sheet(SheetArgs),
 }
 
+/// The options of one sequential decision, shared by `plan next` and a sequential `plan sheet`.
+#[derive(Debug, Clone, Args)]
+pub struct DecisionArgs {
+    /// Model parameter set (TOML) for seeding and the predictive prior (default: the calibrated set).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Low end of the guessed bracket of the critical angle, deg.
+    #[arg(long, allow_hyphen_values = true)]
+    pub low: Option<f64>,
+    /// High end of the guessed bracket, deg.
+    #[arg(long, allow_hyphen_values = true)]
+    pub high: Option<f64>,
+    /// Guess of the response curve's spread (sigma), deg; also the Bruceton step and the centre
+    /// of the weak prior on sigma.
+    #[arg(long, default_value_t = 3.0)]
+    pub sigma_guess: f64,
+    /// Half-width of the model-seeded bracket, deg.
+    #[arg(long, default_value_t = seed::DEFAULT_PRIOR_WIDTH_DEG)]
+    pub prior_width_deg: f64,
+    /// Sd of the model's predictive distribution (the Bayesian design's prior), deg; default
+    /// 3.6, the calibrated set's RMS error on the paper's Table 1.
+    #[arg(long)]
+    pub prior_sd_deg: Option<f64>,
+    /// Stop when the 95 % interval is within this of the estimate, deg.
+    #[arg(long, default_value_t = 2.0)]
+    pub target_half_width_deg: f64,
+    /// Stop after this many shots in any case.
+    #[arg(long, default_value_t = 60)]
+    pub max_shots: usize,
+    /// Link of the fit.
+    #[arg(long, value_enum, default_value_t = Link::Logit)]
+    pub link: Link,
+    /// Interval of the estimate and the stop rule: bayes (95 % posterior interval, covers
+    /// MEASURED_BAYES at the stop in `plan compare`) or lr (profile likelihood ratio, MEASURED_LR).
+    #[arg(long, value_enum, default_value_t = IntervalMethod::Bayes)]
+    pub interval: IntervalMethod,
+}
+
 /// `plan next` arguments.
 #[derive(Debug, Clone, Args)]
 #[command(allow_negative_numbers = true)]
@@ -85,30 +120,9 @@ pub struct NextArgs {
     /// The condition, for model seeding and to select rows: nose=..,material=..,velocity_m_s=..
     #[arg(long)]
     pub condition: Option<String>,
-    /// Model parameter set (TOML) for seeding (default: the calibrated set).
-    #[arg(long)]
-    pub params: Option<PathBuf>,
-    /// Low end of the guessed bracket of the critical angle, deg.
-    #[arg(long, allow_hyphen_values = true)]
-    pub low: Option<f64>,
-    /// High end of the guessed bracket, deg.
-    #[arg(long, allow_hyphen_values = true)]
-    pub high: Option<f64>,
-    /// Guess of the response curve's spread (sigma), deg; also the Bruceton step.
-    #[arg(long, default_value_t = 3.0)]
-    pub sigma_guess: f64,
-    /// Half-width of the model-seeded bracket, deg.
-    #[arg(long, default_value_t = seed::DEFAULT_PRIOR_WIDTH_DEG)]
-    pub prior_width_deg: f64,
-    /// Stop when the 95 % interval is within this of the estimate, deg.
-    #[arg(long, default_value_t = 2.0)]
-    pub target_half_width_deg: f64,
-    /// Stop after this many shots in any case.
-    #[arg(long, default_value_t = 60)]
-    pub max_shots: usize,
-    /// Link of the maximum-likelihood fit.
-    #[arg(long, value_enum, default_value_t = Link::Logit)]
-    pub link: Link,
+    /// The decision's options.
+    #[command(flatten)]
+    pub decision: DecisionArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -121,7 +135,10 @@ pub struct CompareArgs {
     /// Methods to compare (comma-separated).
     #[arg(long, value_delimiter = ',', value_enum, default_values_t = Method::ALL.to_vec())]
     pub methods: Vec<Method>,
-    /// Series per method, start and condition.
+    #[arg(long, value_delimiter = ',', value_enum, default_values_t = vec![IntervalMethod::Bayes], help = INTERVAL_HELP)]
+    /// Interval methods to compare.
+    pub intervals: Vec<IntervalMethod>,
+    /// Series per method, start, interval and condition.
     #[arg(long, default_value_t = 200)]
     pub series: usize,
     /// Seed of every random stream.
@@ -151,10 +168,15 @@ pub struct CompareArgs {
     /// Model parameter set (TOML).
     #[arg(long)]
     pub params: Option<PathBuf>,
-    /// Standard deviation of the model's error against the truth, deg.
-    #[arg(long, default_value_t = 3.0)]
-    pub model_error_deg: f64,
-    /// Half-width of the model-seeded bracket, deg.
+    /// Sd of the model's predictive distribution, deg (the Bayesian design's prior, and the
+    /// spread of the truths); default 3.6, the calibrated set's RMS error on the paper's Table 1.
+    #[arg(long)]
+    pub prior_sd_deg: Option<f64>,
+    /// Standard deviation of the model's error against the truth, deg (default: the predictive
+    /// sd, so that truths are drawn from the predictive distribution).
+    #[arg(long)]
+    pub model_error_deg: Option<f64>,
+    /// Half-width of the model-seeded bracket of the classical designs, deg.
     #[arg(long, default_value_t = seed::DEFAULT_PRIOR_WIDTH_DEG)]
     pub prior_width_deg: f64,
     /// Sigma guess given to every method, deg.
@@ -172,12 +194,15 @@ pub struct CompareArgs {
     /// Shot budget per series.
     #[arg(long, default_value_t = 80)]
     pub max_shots: usize,
-    /// Link of the maximum-likelihood fit.
+    /// Link of the fit.
     #[arg(long, value_enum, default_value_t = Link::Logit)]
     pub link: Link,
     /// Write compare.json, compare.csv and compare.svg into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -188,11 +213,24 @@ pub struct CompareArgs {
 #[command(allow_negative_numbers = true)]
 pub struct SheetArgs {
     /// A factor and its levels, NAME=l1,l2,... (repeat the flag for each factor).
-    #[arg(long = "factor", conflicts_with = "study")]
+    #[arg(long = "factor", conflicts_with_all = ["study", "method"])]
     pub factors: Vec<String>,
     /// A study file (TOML, as `ricochet run` reads): its factors, levels and seed make the sheet.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "method")]
     pub study: Option<PathBuf>,
+    /// A sequential method: the sheet is the next shot of that test (with the shots to fire
+    /// after either outcome in its notes) for --condition, from --history.
+    #[arg(long, value_enum, requires = "condition")]
+    pub method: Option<Method>,
+    /// The condition of a sequential sheet: nose=..,material=..,velocity_m_s=..
+    #[arg(long)]
+    pub condition: Option<String>,
+    /// Shots so far of a sequential sheet (default: none).
+    #[arg(long)]
+    pub history: Option<PathBuf>,
+    /// The sequential decision's options.
+    #[command(flatten)]
+    pub decision: DecisionArgs,
     /// Values held for every run: nose=ogive,material=35CrMnSi,velocity_m_s=900.
     #[arg(long)]
     pub fixed: Option<String>,
@@ -214,9 +252,6 @@ pub struct SheetArgs {
     /// Prefix of the shot ids.
     #[arg(long, default_value = "S")]
     pub id_prefix: String,
-    /// Model parameter set (TOML) for the predicted outcomes.
-    #[arg(long)]
-    pub params: Option<PathBuf>,
     /// Title of the printed sheet.
     #[arg(long, default_value = "Range-day run sheet")]
     pub title: String,
@@ -247,6 +282,116 @@ pub fn run(args: PlanArgs) -> CmdResult {
     }
 }
 
+/// The predictive prior source of the flags.
+fn prior_source(params: Option<&Path>, sd: Option<f64>) -> Result<PhysicsPrior, CliError> {
+    let p = PhysicsPrior::new(params);
+    match sd {
+        Some(sd) => p.with_sd(sd).map_err(plan_err),
+        None => Ok(p),
+    }
+}
+
+/// The request of one decision from the flags.
+fn request<'a>(
+    method: Method,
+    condition: Option<&'a Condition>,
+    a: &'a DecisionArgs,
+) -> Result<NextRequest<'a>, CliError> {
+    let bracket = match (a.low, a.high) {
+        (Some(lo), Some(hi)) => Some([lo, hi]),
+        (None, None) => None,
+        _ => {
+            return Err(CliError::input(
+                "--low and --high go together (the guessed bracket of the critical angle)",
+            ))
+        }
+    };
+    Ok(NextRequest {
+        method,
+        condition,
+        params: a.params.as_deref(),
+        bracket,
+        sigma_guess: a.sigma_guess,
+        prior_width_deg: a.prior_width_deg,
+        rule: StopRule {
+            target_half_width: a.target_half_width_deg,
+            level: 0.95,
+            max_shots: a.max_shots,
+            link: a.link,
+            interval: a.interval,
+        },
+    })
+}
+
+/// The answer of `plan next` as JSON fields.
+fn next_fields(ans: &NextAnswer, skipped: Value) -> Vec<(&'static str, Value)> {
+    let estimate = ans.decision.estimate.map(|e| {
+        json!({
+            "critical_obliquity_deg": e.x50,
+            "ci_low": e.ci_low,
+            "ci_high": e.ci_high,
+            "scale_deg": e.scale.is_finite().then_some(e.scale),
+            "level": e.level,
+            "link": e.link,
+            "interval": e.interval,
+            "separated": e.separated,
+            "bracket_deg": e.bracket,
+            "n": e.n,
+        })
+    });
+    vec![
+        ("method", json!(ans.method.name())),
+        ("next_obliquity_deg", json!(ans.step.stimulus)),
+        ("phase", json!(ans.step.phase)),
+        ("stop", json!(ans.decision.stop)),
+        ("stop_reason", json!(ans.decision.reason.text())),
+        ("stop_kind", json!(ans.decision.reason)),
+        ("n_shots", json!(ans.n_shots)),
+        ("estimate", estimate.unwrap_or(Value::Null)),
+        (
+            "start",
+            json!({
+                "source": ans.start.source,
+                "low_deg": ans.start.start.low,
+                "high_deg": ans.start.start.high,
+                "sigma_guess_deg": ans.start.start.sigma_guess,
+                "model_critical_deg": ans.start.model_critical_deg,
+            }),
+        ),
+        ("prior", json!(ans.prior)),
+        ("predictive", json!(ans.predictive)),
+        ("dixon_mood", json!(ans.dixon_mood)),
+        ("skipped", skipped),
+    ]
+}
+
+/// Nested JSON objects as `parent.child` rows, for the table, CSV and Markdown.
+fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
+    match v {
+        Value::Object(map) => {
+            for (k, x) in map {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&key, x, out);
+            }
+        }
+        Value::Array(items) if items.iter().all(|x| !x.is_object()) => {
+            let text: Vec<String> = items
+                .iter()
+                .map(|x| match x {
+                    Value::Null => "-".to_string(),
+                    other => other.to_string(),
+                })
+                .collect();
+            out.push((prefix.to_string(), Value::String(text.join(" - "))));
+        }
+        other => out.push((prefix.to_string(), other.clone())),
+    }
+}
+
 fn next(a: NextArgs) -> CmdResult {
     let condition = a
         .condition
@@ -254,145 +399,147 @@ fn next(a: NextArgs) -> CmdResult {
         .map(Condition::parse)
         .transpose()
         .map_err(plan_err)?;
-    let (start, source, model_deg) = match (a.low, a.high, &condition) {
-        (Some(lo), Some(hi), _) => (
-            Start::new(lo, hi, a.sigma_guess).map_err(plan_err)?,
-            "flags",
-            None,
-        ),
-        (Some(_), None, _) | (None, Some(_), _) => {
-            return Err(CliError::input(
-                "--low and --high go together (the guessed bracket of the critical angle)",
-            ))
-        }
-        (None, None, Some(c)) => {
-            let s = seed::seed(c, a.params.as_deref(), a.prior_width_deg, a.sigma_guess)
-                .map_err(plan_err)?;
-            (s.start, "model", Some(s.model_critical_deg))
-        }
-        (None, None, None) => (
-            Start::new(
-                GENERIC_BRACKET_DEG[0],
-                GENERIC_BRACKET_DEG[1],
-                a.sigma_guess,
-            )
-            .map_err(plan_err)?,
-            "generic",
-            None,
-        ),
-    };
+    let req = request(a.method, condition.as_ref(), &a.decision)?;
     let filter = condition
         .as_ref()
         .map(|c| (c.nose.as_str(), c.material.as_str()));
     let hist = read_history(&a.history, "obliquity_deg", filter).map_err(plan_err)?;
-    let rule = StopRule {
-        target_half_width: a.target_half_width_deg,
-        level: 0.95,
-        max_shots: a.max_shots,
-        link: a.link,
-    };
-    let d = design(a.method, &start);
-    let step = d.next_stimulus(&hist.shots);
-    let decision = d.stop(&hist.shots, &rule);
-    let estimate = decision.estimate.map(|e| {
-        json!({
-            "critical_obliquity_deg": e.x50,
-            "ci_low": e.ci_low,
-            "ci_high": e.ci_high,
-            "scale_deg": e.scale,
-            "level": e.level,
-            "link": e.link,
-            "n": e.n,
-        })
+    let source = prior_source(a.decision.params.as_deref(), a.decision.prior_sd_deg)?;
+    let ans = plan_next::next(&req, &source, &hist.shots).map_err(plan_err)?;
+    let skipped = json!({
+        "no_test": hist.no_test,
+        "not_fired": hist.not_fired,
+        "other_condition": hist.other_condition,
     });
-    let dixon_mood = if a.method == Method::Bruceton {
-        json!(bruceton::Bruceton::new(start).dixon_mood(&hist.shots))
-    } else {
-        Value::Null
-    };
-    let rows: Vec<(&str, Value)> = vec![
-        ("method", json!(a.method.name())),
-        ("next_obliquity_deg", json!(step.stimulus)),
-        ("phase", json!(step.phase)),
-        ("stop", json!(decision.stop)),
-        ("stop_reason", json!(decision.reason)),
-        ("n_shots", json!(hist.shots.len())),
-        ("estimate", estimate.unwrap_or(Value::Null)),
-        (
-            "start",
-            json!({
-                "source": source,
-                "low_deg": start.low,
-                "high_deg": start.high,
-                "sigma_guess_deg": start.sigma_guess,
-                "model_critical_deg": model_deg,
-            }),
-        ),
-        ("dixon_mood", dixon_mood),
-        (
-            "skipped",
-            json!({
-                "no_test": hist.no_test,
-                "not_fired": hist.not_fired,
-                "other_condition": hist.other_condition,
-            }),
-        ),
-    ];
+    let rows = next_fields(&ans, skipped);
     if a.format == Format::Json {
         let map: serde_json::Map<String, Value> =
             rows.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
         return print_json(&Value::Object(map));
     }
-    let flat: Vec<(&str, Value)> = rows
-        .into_iter()
-        .map(|(k, v)| match v {
-            Value::Object(_) => (k, Value::String(v.to_string())),
-            other => (k, other),
-        })
-        .collect();
+    let mut flat = Vec::new();
+    for (k, v) in &rows {
+        if !v.is_null() {
+            flatten(k, v, &mut flat);
+        }
+    }
+    let flat: Vec<(&str, Value)> = flat.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
     print_record(&flat, a.format)
 }
 
-/// The scatter implied by velocity and yaw spread: finite differences of the model's angle.
-fn derived_scatter(
-    c: &Condition,
-    params: Option<&Path>,
-    v_sd: f64,
-    yaw_sd: f64,
-) -> Result<f64, CliError> {
-    let crit = |c: &Condition| seed::model_critical_deg(c, params).map_err(plan_err);
-    let mut total = 0.0;
-    if v_sd > 0.0 {
-        let dv = 25.0;
-        let hi = crit(&Condition {
-            velocity_m_s: c.velocity_m_s + dv,
-            ..c.clone()
-        })?;
-        let lo = crit(&Condition {
-            velocity_m_s: c.velocity_m_s - dv,
-            ..c.clone()
-        })?;
-        total += ((hi - lo) / (2.0 * dv) * v_sd).powi(2);
-    }
-    if yaw_sd > 0.0 {
-        let base = c.yaw_deg.unwrap_or(0.0);
-        let hi = crit(&Condition {
-            yaw_deg: Some(base + yaw_sd),
-            ..c.clone()
-        })?;
-        let lo = crit(&Condition {
-            yaw_deg: Some(base - yaw_sd),
-            ..c.clone()
-        })?;
-        total += ((hi - lo) / 2.0).powi(2);
-    }
-    let s = total.sqrt();
-    if s.is_nan() || s <= 0.0 {
+/// The condition texts of `plan compare` and the name of the set.
+fn condition_texts(a: &CompareArgs) -> Result<(Vec<String>, String), CliError> {
+    const L9: &str =
+        "L9 of the paper's study (Xue, Shen & Wang 2016, Tables 5-6; designs/xue2016-l9.toml)";
+    let (texts, name) = match (&a.condition, &a.conditions) {
+        (Some(c), _) => (vec![c.clone()], "--condition".to_string()),
+        (None, Some(list)) if list.trim().eq_ignore_ascii_case("l9") => (
+            study_conditions(&crate::study::Study::embedded_default())?,
+            L9.to_string(),
+        ),
+        (None, Some(list)) => (
+            list.split(';')
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+                .map(String::from)
+                .collect(),
+            "--conditions".to_string(),
+        ),
+        (None, None) => (
+            study_conditions(&crate::study::Study::embedded_default())?,
+            format!("{L9}, the default"),
+        ),
+    };
+    if texts.is_empty() {
         return Err(CliError::input(
-            "the velocity and yaw spreads give no scatter (the model's angle does not change); give --scatter-deg",
+            "--conditions: expected conditions separated by ';' or l9",
         ));
     }
-    Ok(s)
+    Ok((texts, name))
+}
+
+/// Every run of a study as a condition text (`nose=..,material=..,velocity_m_s=..`): the
+/// factors that mean something to the model, at the run's levels.
+fn study_conditions(study: &crate::study::Study) -> Result<Vec<String>, CliError> {
+    let (factors, _, design) = study_factors(study)?;
+    let keys = ["nose", "material", "velocity_m_s", "diameter_mm"];
+    Ok(design
+        .runs
+        .iter()
+        .map(|run| {
+            factors
+                .iter()
+                .zip(run)
+                .filter(|(f, _)| keys.contains(&f.name.as_str()))
+                .map(|(f, &level)| format!("{}={}", f.name, f.levels[level]))
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect())
+}
+
+/// The scatter of a condition from the flags, and where it came from.
+fn scatter_of(a: &CompareArgs, c: &Condition) -> Result<(f64, String), CliError> {
+    match (a.scatter_deg, a.velocity_sd_m_s, a.yaw_sd_deg) {
+        (Some(s), None, None) => Ok((s, "--scatter-deg".to_string())),
+        (Some(_), _, _) => Err(CliError::input(
+            "give either --scatter-deg or --velocity-sd-m-s/--yaw-sd-deg, not both",
+        )),
+        (None, None, None) => Ok((2.0, "default 2 deg".to_string())),
+        (None, v, y) => {
+            let (v, y) = (v.unwrap_or(0.0), y.unwrap_or(0.0));
+            let s = derived_scatter_deg(c, a.params.as_deref(), v, y).map_err(plan_err)?;
+            Ok((s, format!("model: velocity sd {v} m/s, yaw sd {y} deg")))
+        }
+    }
+}
+
+/// The comparison's options from the flags: the conditions with their predictive prior and
+/// scatter, and the source of each.
+fn compare_options(
+    a: &CompareArgs,
+    parsed: &[Condition],
+    source: &dyn PriorSource,
+) -> Result<(CompareOptions, String, String), CliError> {
+    if a.model_error_deg
+        .is_some_and(|e| !(e.is_finite() && e >= 0.0))
+    {
+        return Err(CliError::input("--model-error-deg: expected a number >= 0"));
+    }
+    let mut cases = Vec::new();
+    let (mut scatter_source, mut prior_source) = (String::new(), String::new());
+    for c in parsed {
+        let p = source.predictive(c).map_err(plan_err)?;
+        let (scatter, s_source) = scatter_of(a, c)?;
+        scatter_source = s_source;
+        prior_source = p.source.clone();
+        cases.push(CompareCondition {
+            label: condition_label(c),
+            model_critical_deg: p.mean_deg,
+            predictive_sd_deg: p.sd_deg,
+            scatter_deg: scatter,
+        });
+    }
+    let opt = CompareOptions {
+        methods: a.methods.clone(),
+        intervals: a.intervals.clone(),
+        series: a.series,
+        seed: a.seed,
+        response: a.response,
+        conditions: cases,
+        model_error_deg: a.model_error_deg,
+        prior_width_deg: a.prior_width_deg,
+        sigma_guess_deg: a.sigma_guess,
+        generic_bracket_deg: [a.generic_low, a.generic_high],
+        rule: StopRule {
+            target_half_width: a.target_half_width_deg,
+            level: 0.95,
+            max_shots: a.max_shots,
+            link: a.link,
+            interval: IntervalMethod::Bayes,
+        },
+    };
+    Ok((opt, scatter_source, prior_source))
 }
 
 /// A condition's short label: `nose/material/velocity` (plus any optional keys).
@@ -411,136 +558,142 @@ fn condition_label(c: &Condition) -> String {
     s
 }
 
-fn run_compare(a: CompareArgs) -> CmdResult {
-    let (texts, condition_set): (Vec<String>, String) = match (&a.condition, &a.conditions) {
-        (Some(c), _) => (vec![c.clone()], "--condition".to_string()),
-        (None, Some(list)) if list.trim().eq_ignore_ascii_case("l9") => (
-            L9_CONDITIONS.iter().map(|s| s.to_string()).collect(),
-            "L9 of the paper's study (Xue, Shen & Wang 2016, Tables 5-6)".to_string(),
-        ),
-        (None, Some(list)) => (
-            list.split(';')
-                .map(str::trim)
-                .filter(|s| !s.is_empty())
-                .map(String::from)
-                .collect(),
-            "--conditions".to_string(),
-        ),
-        (None, None) => (
-            L9_CONDITIONS.iter().map(|s| s.to_string()).collect(),
-            "L9 of the paper's study (Xue, Shen & Wang 2016, Tables 5-6), the default".to_string(),
-        ),
-    };
-    if texts.is_empty() {
-        return Err(CliError::input(
-            "--conditions: expected conditions separated by ';' or l9",
-        ));
-    }
-    if !(a.model_error_deg.is_finite() && a.model_error_deg >= 0.0) {
-        return Err(CliError::input("--model-error-deg: expected a number >= 0"));
-    }
-    let mut parsed = Vec::new();
-    let mut cases = Vec::new();
-    let mut scatter_source = String::new();
-    for t in &texts {
-        let c = Condition::parse(t).map_err(plan_err)?;
-        let theta = seed::model_critical_deg(&c, a.params.as_deref()).map_err(plan_err)?;
-        let (scatter, source) = match (a.scatter_deg, a.velocity_sd_m_s, a.yaw_sd_deg) {
-            (Some(s), None, None) => (s, "--scatter-deg".to_string()),
-            (Some(_), _, _) => {
-                return Err(CliError::input(
-                    "give either --scatter-deg or --velocity-sd-m-s/--yaw-sd-deg, not both",
-                ))
-            }
-            (None, None, None) => (2.0, "default 2 deg".to_string()),
-            (None, v, y) => {
-                let s =
-                    derived_scatter(&c, a.params.as_deref(), v.unwrap_or(0.0), y.unwrap_or(0.0))?;
-                (
-                    s,
-                    format!(
-                        "model: velocity sd {} m/s, yaw sd {} deg",
-                        v.unwrap_or(0.0),
-                        y.unwrap_or(0.0)
-                    ),
-                )
-            }
-        };
-        scatter_source = source;
-        cases.push(CompareCondition {
-            label: condition_label(&c),
-            model_critical_deg: theta,
-            scatter_deg: scatter,
-        });
-        parsed.push(c);
-    }
-    let opt = CompareOptions {
-        methods: a.methods.clone(),
-        series: a.series,
-        seed: a.seed,
-        response: a.response,
-        conditions: cases,
-        model_error_deg: a.model_error_deg,
-        prior_width_deg: a.prior_width_deg,
-        sigma_guess_deg: a.sigma_guess,
-        generic_bracket_deg: [a.generic_low, a.generic_high],
-        rule: StopRule {
-            target_half_width: a.target_half_width_deg,
-            level: 0.95,
-            max_shots: a.max_shots,
-            link: a.link,
-        },
-    };
-    let result = compare(&opt).map_err(plan_err)?;
-    let header = [
-        "condition",
-        "method",
-        "start",
-        "series",
-        "reached_pct",
-        "mean_shots",
-        "median_shots",
-        "p90_shots",
-        "coverage_pct",
-        "reduction_pct",
-        "mean_shots_to_estimate",
-    ];
+/// The header of the comparison table and CSV.
+const COMPARE_HEADER: [&str; 13] = [
+    "condition",
+    "method",
+    "start",
+    "interval",
+    "series",
+    "reached_pct",
+    "mean_shots",
+    "median_shots",
+    "p90_shots",
+    "coverage_pct",
+    "mean_half_width_deg",
+    "reduction_pct",
+    "mean_shots_to_estimate",
+];
+
+/// The table rows of one set of comparison rows (`label` in the first column).
+fn compare_cells(
+    format: Format,
+    label: &str,
+    rows: &[CompareRow],
+    reductions: &[Reduction],
+) -> Vec<Vec<String>> {
     // CSV is for programs: numbers in full. The table and Markdown round them.
-    let num = |x: f64, decimals: usize| number_cell(a.format, Some(x), decimals);
-    let table = |label: &str, rows: &[CompareRow], reductions: &[Reduction]| {
-        rows.iter()
-            .map(|r| {
-                let red = reductions
-                    .iter()
-                    .find(|x| x.method == r.method && r.start == "seeded")
-                    .map_or(String::new(), |x| num(x.reduction_pct, 1));
-                vec![
-                    label.to_string(),
-                    r.method.clone(),
-                    r.start.clone(),
-                    r.series.to_string(),
-                    num(r.reached_pct, 1),
-                    num(r.mean_shots, 2),
-                    num(r.median_shots, 1),
-                    num(r.p90_shots, 1),
-                    num(r.coverage_pct, 1),
-                    red,
-                    num(r.mean_shots_to_estimate, 2),
-                ]
-            })
-            .collect::<Vec<Vec<String>>>()
-    };
-    let single = result.per_condition.len() == 1;
-    let mut rows: Vec<Vec<String>> = Vec::new();
-    if single {
+    let num = |x: f64, decimals: usize| number_cell(format, x.is_finite().then_some(x), decimals);
+    rows.iter()
+        .map(|r| {
+            let red = reductions
+                .iter()
+                .find(|x| x.method == r.method && x.interval == r.interval && r.start == "seeded")
+                .map_or(String::new(), |x| num(x.reduction_pct, 1));
+            vec![
+                label.to_string(),
+                r.method.clone(),
+                r.start.clone(),
+                r.interval.clone(),
+                r.series.to_string(),
+                num(r.reached_pct, 1),
+                num(r.mean_shots, 2),
+                num(r.median_shots, 1),
+                num(r.p90_shots, 1),
+                num(r.coverage_pct, 1),
+                num(r.mean_half_width, 2),
+                red,
+                num(r.mean_shots_to_estimate, 2),
+            ]
+        })
+        .collect()
+}
+
+/// Every table row: per condition, then pooled (one condition: its rows only).
+fn compare_table(format: Format, result: &Comparison) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    if result.per_condition.len() == 1 {
         let pc = &result.per_condition[0];
-        rows.extend(table(&pc.condition.label, &result.rows, &result.reductions));
+        rows.extend(compare_cells(
+            format,
+            &pc.condition.label,
+            &result.rows,
+            &result.reductions,
+        ));
     } else {
         for pc in &result.per_condition {
-            rows.extend(table(&pc.condition.label, &pc.rows, &pc.reductions));
+            rows.extend(compare_cells(
+                format,
+                &pc.condition.label,
+                &pc.rows,
+                &pc.reductions,
+            ));
         }
-        rows.extend(table("pooled", &result.rows, &result.reductions));
+        rows.extend(compare_cells(
+            format,
+            "pooled",
+            &result.rows,
+            &result.reductions,
+        ));
     }
+    rows
+}
+
+/// The text above the comparison table.
+fn print_compare_preamble(a: &CompareArgs, opt: &CompareOptions, doc: &Value, result: &Comparison) {
+    println!(
+        "conditions: {}",
+        doc["condition_set"].as_str().unwrap_or("")
+    );
+    for k in &opt.conditions {
+        println!(
+            "  {}: model critical angle {:.2} deg (predictive sd {:.2}), scatter {:.2} deg",
+            k.label, k.model_critical_deg, k.predictive_sd_deg, k.scatter_deg
+        );
+    }
+    let error = a
+        .model_error_deg
+        .map_or("the predictive sd".to_string(), |e| format!("{e} deg"));
+    println!(
+        "truth = model + N(0, sd^2), sd = {error}; scatter from {}; seeded bracket model +-{} deg (bayes: the predictive prior), generic {}-{} deg, sigma guess {} deg; target +-{} deg at 95 %; {} series per method, start, interval and condition, seed {}{}",
+        doc["scatter_source"].as_str().unwrap_or(""),
+        a.prior_width_deg,
+        a.generic_low,
+        a.generic_high,
+        a.sigma_guess,
+        a.target_half_width_deg,
+        a.series,
+        a.seed,
+        if result.per_condition.len() == 1 { "" } else { "; 'pooled' rows: every series of every condition" }
+    );
+    for b in &result.bayes {
+        println!(
+            "bayes ({} interval): predictive prior saves {:.2} shots ({:.1} %) against the generic prior (bound 1.6 (sigma/tau)^2 = {:.2} shots); model wrong by {} sd: coverage {:.1} %, {:.2} mean shots, {} series",
+            b.interval,
+            b.saving_shots,
+            b.saving_pct,
+            b.bound_shots,
+            b.misspecified_offset_sd,
+            b.misspecified_coverage_pct,
+            b.misspecified_mean_shots,
+            b.misspecified_series
+        );
+    }
+}
+
+fn run_compare(a: CompareArgs) -> CmdResult {
+    let (texts, condition_set) = condition_texts(&a)?;
+    let parsed: Vec<Condition> = texts
+        .iter()
+        .map(|t| Condition::parse(t))
+        .collect::<Result<_, _>>()
+        .map_err(plan_err)?;
+    let source = prior_source(a.params.as_deref(), a.prior_sd_deg)?;
+    let (opt, scatter_source, prior_source_text) = compare_options(&a, &parsed, &source)?;
+    let bar = Progress::new(series_count(&opt) as u64, "plan compare: series", a.quiet);
+    let result = compare_with_progress(&opt, &|| bar.inc()).map_err(plan_err)?;
+    bar.finish();
+    let rows = compare_table(a.format, &result);
     let conditions: Vec<Value> = parsed
         .iter()
         .zip(&opt.conditions)
@@ -549,6 +702,7 @@ fn run_compare(a: CompareArgs) -> CmdResult {
                 "condition": c,
                 "label": k.label,
                 "model_critical_deg": k.model_critical_deg,
+                "predictive_sd_deg": k.predictive_sd_deg,
                 "scatter_deg": k.scatter_deg,
             })
         })
@@ -558,16 +712,18 @@ fn run_compare(a: CompareArgs) -> CmdResult {
         "conditions": conditions,
         "target": "C40 half-space (the model default)",
         "scatter_source": scatter_source,
+        "prior_source": prior_source_text,
         "comparison": result,
     });
-    if single {
+    if parsed.len() == 1 {
         doc["condition"] = json!(parsed[0]);
         doc["model_critical_deg"] = json!(opt.conditions[0].model_critical_deg);
     }
     if let Some(dir) = &a.out {
-        let mut csv = header.join(",");
+        let csv_rows = compare_table(Format::Csv, &result);
+        let mut csv = COMPARE_HEADER.join(",");
         csv.push('\n');
-        for r in &rows {
+        for r in &csv_rows {
             csv.push_str(&r.join(","));
             csv.push('\n');
         }
@@ -581,37 +737,20 @@ fn run_compare(a: CompareArgs) -> CmdResult {
         return print_json(&doc);
     }
     if a.format == Format::Table {
-        println!("conditions: {condition_set}");
-        for k in &opt.conditions {
-            println!(
-                "  {}: model critical angle {:.2} deg, scatter {:.2} deg",
-                k.label, k.model_critical_deg, k.scatter_deg
-            );
-        }
-        println!(
-            "truth = model + N(0, {}^2) deg; scatter from {scatter_source}; seeded bracket model +-{} deg, generic {}-{} deg, sigma guess {} deg (both); target +-{} deg at 95 %; {} series per method, start and condition, seed {}{}",
-            a.model_error_deg,
-            a.prior_width_deg,
-            a.generic_low,
-            a.generic_high,
-            a.sigma_guess,
-            a.target_half_width_deg,
-            a.series,
-            a.seed,
-            if single { "" } else { "; 'pooled' rows: every series of every condition" }
-        );
+        print_compare_preamble(&a, &opt, &doc, &result);
     }
-    print_rows(a.format, &header, &rows);
+    print_rows(a.format, &COMPARE_HEADER, &rows);
     Ok(())
 }
 
 /// The factors of a study file as sheet factors, named as the log schema names them: by the
 /// level's meaning to the model (`nose`, `material`, `velocity_m_s`, `diameter_mm`), else by the
 /// data column it matches, else by its name.
-fn study_factors(path: &Path) -> Result<(Vec<Factor>, Option<u64>, sheet::SheetDesign), CliError> {
+fn study_factors(
+    study: &crate::study::Study,
+) -> Result<(Vec<Factor>, Option<u64>, sheet::SheetDesign), CliError> {
     use crate::study::spec::ModelRole;
-    let study = crate::study::Study::load(path).map_err(CliError::input)?;
-    let plan = crate::study::plan(&study).map_err(CliError::input)?;
+    let plan = crate::study::plan(study).map_err(CliError::input)?;
     let design = sheet::SheetDesign {
         array: plan.array.clone(),
         columns: plan.columns.clone(),
@@ -639,9 +778,13 @@ fn study_factors(path: &Path) -> Result<(Vec<Factor>, Option<u64>, sheet::SheetD
 }
 
 fn run_sheet(a: SheetArgs) -> CmdResult {
+    if a.method.is_some() {
+        return run_sequential_sheet(a);
+    }
     let (factors, study_seed, design) = match &a.study {
         Some(path) => {
-            let (f, seed, d) = study_factors(path)?;
+            let study = crate::study::Study::load(path).map_err(CliError::input)?;
+            let (f, seed, d) = study_factors(&study)?;
             (f, seed, Some(d))
         }
         None => (
@@ -675,7 +818,7 @@ fn run_sheet(a: SheetArgs) -> CmdResult {
     if let Some(l) = &a.log {
         inputs.push(l);
     }
-    if let Some(p) = &a.params {
+    if let Some(p) = &a.decision.params {
         inputs.push(p);
     }
     if let Some(p) = &a.study {
@@ -689,7 +832,8 @@ fn run_sheet(a: SheetArgs) -> CmdResult {
         .map(sheet::ChargeFit::from_log)
         .transpose()
         .map_err(plan_err)?;
-    let built = sheet::build(&spec, fit.as_ref(), a.params.as_deref()).map_err(plan_err)?;
+    let built =
+        sheet::build(&spec, fit.as_ref(), a.decision.params.as_deref()).map_err(plan_err)?;
     write_atomic(&csv_path, sheet::to_csv(&built).as_bytes())?;
     write_atomic(&html_path, sheet::to_html(&built, &a.title).as_bytes())?;
     println!(
@@ -700,5 +844,70 @@ fn run_sheet(a: SheetArgs) -> CmdResult {
         csv_path.display(),
         html_path.display()
     );
+    Ok(())
+}
+
+/// `plan sheet --method M --condition C`: the next shot of a sequential test as a sheet.
+fn run_sequential_sheet(a: SheetArgs) -> CmdResult {
+    let method = a.method.expect("called with a method");
+    let text = a
+        .condition
+        .as_deref()
+        .ok_or_else(|| CliError::input("--method needs --condition (the condition of the test)"))?;
+    let condition = Condition::parse(text).map_err(plan_err)?;
+    let req = request(method, Some(&condition), &a.decision)?;
+    let filter = Some((condition.nose.as_str(), condition.material.as_str()));
+    let shots = match &a.history {
+        Some(h) => {
+            read_history(h, "obliquity_deg", filter)
+                .map_err(plan_err)?
+                .shots
+        }
+        None => Vec::new(),
+    };
+    let spec = sheet::SheetSpec {
+        seed: a.seed.unwrap_or(1),
+        spacing_m: a.spacing_m,
+        screen_to_target_m: a.screen_to_target_m,
+        id_prefix: a.id_prefix.clone(),
+        ..Default::default()
+    };
+    let csv_path = a.out.join("run_sheet.csv");
+    let html_path = a.out.join("run_sheet.html");
+    let inputs: Vec<&Path> = [&a.log, &a.decision.params, &a.history]
+        .into_iter()
+        .filter_map(|p| p.as_deref())
+        .collect();
+    refuse_to_overwrite(&csv_path, &inputs)?;
+    refuse_to_overwrite(&html_path, &inputs)?;
+    let fit = a
+        .log
+        .as_deref()
+        .map(sheet::ChargeFit::from_log)
+        .transpose()
+        .map_err(plan_err)?;
+    let source = prior_source(a.decision.params.as_deref(), a.decision.prior_sd_deg)?;
+    let (built, answer) =
+        sheet::sequential(&req, &source, &shots, &spec, fit.as_ref()).map_err(plan_err)?;
+    write_atomic(&csv_path, sheet::to_csv(&built).as_bytes())?;
+    write_atomic(&html_path, sheet::to_html(&built, &a.title).as_bytes())?;
+    if answer.decision.stop {
+        println!(
+            "the test has stopped after {} shots ({}); {} and {} hold no shot",
+            shots.len(),
+            answer.decision.reason.text(),
+            csv_path.display(),
+            html_path.display()
+        );
+    } else {
+        println!(
+            "next shot {} of the {} test at {:.2} deg: {} and {}",
+            shots.len() + 1,
+            method.name(),
+            answer.step.stimulus,
+            csv_path.display(),
+            html_path.display()
+        );
+    }
     Ok(())
 }

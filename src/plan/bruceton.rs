@@ -101,6 +101,10 @@ impl SequentialDesign for Bruceton {
         Method::Bruceton
     }
 
+    fn prior(&self) -> super::posterior::Prior {
+        super::weak_prior(&self.start)
+    }
+
     fn next_stimulus(&self, history: &[Shot]) -> Step {
         let stimulus = match history.last() {
             None => self.start.clamp(self.start.mid()),

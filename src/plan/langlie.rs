@@ -55,6 +55,10 @@ impl SequentialDesign for Langlie {
         Method::Langlie
     }
 
+    fn prior(&self) -> super::posterior::Prior {
+        super::weak_prior(&self.start)
+    }
+
     fn next_stimulus(&self, history: &[Shot]) -> Step {
         let Some(last) = history.last() else {
             return Step {

@@ -93,6 +93,10 @@ impl SequentialDesign for Neyer {
         Method::Neyer
     }
 
+    fn prior(&self) -> super::posterior::Prior {
+        super::weak_prior(&self.start)
+    }
+
     fn next_stimulus(&self, history: &[Shot]) -> Step {
         let mut sigma_g = self.start.sigma_guess;
         for k in 0..history.len() {

@@ -153,6 +153,22 @@ pub struct Sheet {
     pub rows: Vec<SheetRow>,
     /// Where the charges came from.
     pub charge_source: Option<String>,
+    /// Factor and fixed columns the log schema does not have (e.g. `velocity_m_s`), written after
+    /// the log columns so that the CSV carries every column of the design.
+    pub extra_columns: Vec<String>,
+}
+
+/// The conditions of the rows that are not log columns, in name order.
+fn extra_columns(rows: &[SheetRow]) -> Vec<String> {
+    let mut names: Vec<String> = rows
+        .iter()
+        .flat_map(|r| r.conditions.keys())
+        .filter(|k| !SHEET_COLUMNS.contains(&k.as_str()))
+        .cloned()
+        .collect();
+    names.sort();
+    names.dedup();
+    names
 }
 
 fn parse_number(name: &str, v: &str) -> Result<f64, PlanError> {
@@ -276,10 +292,120 @@ pub fn build(
     Ok(Sheet {
         array: runs.array,
         seed: runs.seed,
+        extra_columns: extra_columns(&rows),
         rows,
         charge_source: charge
             .map(|c| format!("straight-line fit of {} shots in {}", c.n, c.source)),
     })
+}
+
+/// The next shot of a sequential test as a one-row sheet (none when the test has stopped): the
+/// condition, the obliquity the design asks for, the charge for the condition's velocity, the
+/// model's predicted outcome, and in the notes the shots that follow a ricochet and a
+/// non-ricochet, so that the range can fire on without asking again.
+pub fn sequential(
+    req: &super::next::NextRequest,
+    source: &dyn super::prior::PriorSource,
+    shots: &[super::Shot],
+    spec: &SheetSpec,
+    charge: Option<&ChargeFit>,
+) -> Result<(Sheet, super::next::NextAnswer), PlanError> {
+    let condition = req.condition.ok_or_else(|| {
+        PlanError::Spec("a sequential sheet needs a condition (--condition)".into())
+    })?;
+    let answer = super::next::next(req, source, shots)?;
+    let mut rows = Vec::new();
+    if !answer.decision.stop {
+        let x = answer.step.stimulus;
+        let follow = |event: bool| -> Result<String, PlanError> {
+            let mut h = shots.to_vec();
+            h.push(super::Shot { stimulus: x, event });
+            let a = super::next::next(req, source, &h)?;
+            Ok(if a.decision.stop {
+                format!("stop ({})", a.decision.reason.text())
+            } else {
+                format!("{:.2} deg", a.step.stimulus)
+            })
+        };
+        let notes = format!(
+            "sequential {} shot {}: {}; after a ricochet next {}, otherwise next {}",
+            answer.method.name(),
+            shots.len() + 1,
+            answer.step.phase,
+            follow(true)?,
+            follow(false)?
+        );
+        let mut cond: BTreeMap<String, String> = BTreeMap::new();
+        cond.insert("nose".into(), condition.nose.clone());
+        cond.insert("material".into(), condition.material.clone());
+        cond.insert("velocity_m_s".into(), condition.velocity_m_s.to_string());
+        cond.insert("obliquity_deg".into(), format!("{x:.2}"));
+        if let Some(m) = condition.mass_g {
+            cond.insert("mass_g".into(), m.to_string());
+        }
+        if let Some(d) = condition.diameter_mm {
+            cond.insert("diameter_mm".into(), d.to_string());
+        }
+        let (charge_g, charge_pi_g) = match charge {
+            Some(fit) => {
+                let (c, pi) = fit.charge_for(condition.velocity_m_s)?;
+                (Some(c), pi)
+            }
+            None => (None, None),
+        };
+        let mut cache = BTreeMap::new();
+        let (predicted_outcome, model_critical_deg) = predict(
+            &cond,
+            condition.velocity_m_s,
+            Some(x),
+            req.params,
+            &mut cache,
+        )?;
+        let run = shots.len() + 1;
+        let shot_id = format!("{}{:03}", spec.id_prefix, run);
+        let mut cells: BTreeMap<&'static str, String> =
+            SHEET_COLUMNS.iter().map(|&c| (c, String::new())).collect();
+        cells.insert("shot_id", shot_id.clone());
+        for &d in DIRECT {
+            if let Some(v) = cond.get(d) {
+                cells.insert(d, v.clone());
+            }
+        }
+        if let Some(c) = charge_g {
+            cells.insert("charge_g", format!("{c:.2}"));
+        }
+        if let Some(s) = spec.spacing_m {
+            cells.insert("spacing_m", format!("{s}"));
+        }
+        if let Some(s) = spec.screen_to_target_m {
+            cells.insert("screen_to_target_m", format!("{s}"));
+        }
+        let model = predicted_outcome
+            .as_deref()
+            .map_or(String::new(), |p| format!("; model: {p}"));
+        cells.insert("notes", format!("{notes}{model}"));
+        rows.push(SheetRow {
+            run,
+            std_order: run,
+            shot_id,
+            conditions: cond,
+            velocity_m_s: Some(condition.velocity_m_s),
+            charge_g,
+            charge_pi_g,
+            predicted_outcome,
+            model_critical_deg,
+            cells,
+        });
+    }
+    let sheet = Sheet {
+        array: format!("sequential {}", answer.method.name()),
+        seed: spec.seed,
+        extra_columns: extra_columns(&rows),
+        rows,
+        charge_source: charge
+            .map(|c| format!("straight-line fit of {} shots in {}", c.n, c.source)),
+    };
+    Ok((sheet, answer))
 }
 
 /// The model's outcome at (velocity, obliquity) and critical angle at the velocity for a run.
@@ -321,22 +447,31 @@ fn predict(
 }
 
 fn csv_cell(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
+    if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
         s.to_string()
     }
 }
 
-/// The sheet as CSV in the log schema (header = the canonical columns).
+/// The sheet as CSV in the log schema: the canonical columns, then the design's other columns
+/// ([`Sheet::extra_columns`], e.g. the planned `velocity_m_s`), which a log reader passes over.
 pub fn to_csv(sheet: &Sheet) -> String {
-    let mut out = SHEET_COLUMNS.join(",");
+    let mut header: Vec<String> = SHEET_COLUMNS.iter().map(|c| c.to_string()).collect();
+    header.extend(sheet.extra_columns.iter().map(|c| csv_cell(c)));
+    let mut out = header.join(",");
     out.push('\n');
     for r in &sheet.rows {
-        let cells: Vec<String> = SHEET_COLUMNS
+        let mut cells: Vec<String> = SHEET_COLUMNS
             .iter()
             .map(|c| csv_cell(r.cells.get(c).map_or("", String::as_str)))
             .collect();
+        cells.extend(
+            sheet
+                .extra_columns
+                .iter()
+                .map(|c| csv_cell(r.conditions.get(c).map_or("", String::as_str))),
+        );
         out.push_str(&cells.join(","));
         out.push('\n');
     }
@@ -499,7 +634,9 @@ mod tests {
         assert_eq!(sheet.rows.len(), 8);
         let csv = to_csv(&sheet);
         let header = csv.lines().next().unwrap();
-        assert_eq!(header, SHEET_COLUMNS.join(","));
+        // The log columns, then the design's column the log schema lacks (the fixed velocity).
+        assert_eq!(header, format!("{},velocity_m_s", SHEET_COLUMNS.join(",")));
+        assert!(csv.lines().skip(1).all(|l| l.ends_with(",900")));
         for (k, r) in sheet.rows.iter().enumerate() {
             assert_eq!(r.run, k + 1);
             assert_eq!(r.shot_id, format!("S{:03}", k + 1));

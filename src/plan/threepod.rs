@@ -188,6 +188,10 @@ impl SequentialDesign for ThreePod {
         Method::ThreePod
     }
 
+    fn prior(&self) -> super::posterior::Prior {
+        super::weak_prior(&self.start)
+    }
+
     fn next_stimulus(&self, history: &[Shot]) -> Step {
         let mut st = State {
             sigma_g: self.start.sigma_guess,
