@@ -129,7 +129,33 @@ fn estimate_matches_statsmodels_and_other_noses_are_left_out() {
     // The ogive shots of history_overlap.csv are the ogive group of tests/data/shots_binary.csv;
     // statsmodels (scripts/statsmodels_binary.py, see src/data/binary.rs) gives the logit
     // x50 = 59.24488220336144 with the profile interval [54.39236793904132, 63.99596287427352].
-    // The flat row is left out by --condition.
+    // The flat row is left out by --condition. (`--interval lr`: the default is the posterior
+    // interval, checked below.)
+    let v = json_of(&run(&[
+        "plan",
+        "next",
+        "--method",
+        "neyer",
+        "--history",
+        data("history_overlap.csv").to_str().unwrap(),
+        "--condition",
+        CONDITION,
+        "--interval",
+        "lr",
+        "--format",
+        "json",
+    ]));
+    let e = &v["estimate"];
+    assert!((e["critical_obliquity_deg"].as_f64().unwrap() - 59.24488220336144).abs() < 1e-7);
+    assert!((e["ci_low"].as_f64().unwrap() - 54.39236793904132).abs() < 1e-5);
+    assert!((e["ci_high"].as_f64().unwrap() - 63.99596287427352).abs() < 1e-5);
+    assert_eq!(v["skipped"]["other_condition"], 1);
+    assert_eq!(v["n_shots"], 16);
+    assert_eq!(v["phase"], "d-optimal");
+    // Half-width 4.8 deg > 2: not yet; with a 5 deg target it stops.
+    assert_eq!(v["stop"], Value::Bool(false));
+    // The default interval is the posterior one: it holds its median, and under the weak prior
+    // its median lies within the likelihood interval and its ends beyond the fit's 2 deg.
     let v = json_of(&run(&[
         "plan",
         "next",
@@ -143,13 +169,14 @@ fn estimate_matches_statsmodels_and_other_noses_are_left_out() {
         "json",
     ]));
     let e = &v["estimate"];
-    assert!((e["critical_obliquity_deg"].as_f64().unwrap() - 59.24488220336144).abs() < 1e-7);
-    assert!((e["ci_low"].as_f64().unwrap() - 54.39236793904132).abs() < 1e-5);
-    assert!((e["ci_high"].as_f64().unwrap() - 63.99596287427352).abs() < 1e-5);
-    assert_eq!(v["skipped"]["other_condition"], 1);
-    assert_eq!(v["n_shots"], 16);
-    assert_eq!(v["phase"], "d-optimal");
-    // Half-width 4.8 deg > 2: not yet; with a 5 deg target it stops.
+    assert_eq!(e["interval"], "bayes");
+    let (lo, mid, hi) = (
+        e["ci_low"].as_f64().unwrap(),
+        e["critical_obliquity_deg"].as_f64().unwrap(),
+        e["ci_high"].as_f64().unwrap(),
+    );
+    assert!(lo < mid && mid < hi && (54.39..63.99).contains(&mid), "{e}");
+    assert!(hi - lo > 4.0, "{e}");
     assert_eq!(v["stop"], Value::Bool(false));
     let v = json_of(&run(&[
         "plan",
@@ -162,6 +189,8 @@ fn estimate_matches_statsmodels_and_other_noses_are_left_out() {
         CONDITION,
         "--target-half-width-deg",
         "5",
+        "--interval",
+        "lr",
         "--format",
         "json",
     ]));
@@ -392,7 +421,8 @@ fn run_sheet_filled_in_is_a_valid_velocity_log() {
             "obliquity_deg",
             "yaw_deg",
             "outcome",
-            "notes"
+            "notes",
+            "velocity_m_s"
         ]
     );
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
@@ -403,6 +433,7 @@ fn run_sheet_filled_in_is_a_valid_velocity_log() {
     for (k, mut r) in rows.into_iter().enumerate() {
         // earlier_log.csv lies exactly on v = 300 + 5 charge_g: 900 m/s needs 120 g.
         assert_eq!(r[col("charge_g")], "120.00");
+        assert_eq!(r[col("velocity_m_s")], "900");
         assert_eq!(r[col("interval_us")], "");
         assert_eq!(r[col("outcome")], "");
         assert!(r[col("notes")].contains("model: "), "{:?}", r);
@@ -644,4 +675,179 @@ fn compare_csv_carries_the_reductions_in_full() {
         .unwrap()
         .to_string();
     assert_eq!(seeded.parse::<f64>().unwrap(), want, "{csv}");
+}
+
+/// `plan next` once, as the range would run it, with the shots so far in a CSV.
+fn next_json(method: &str, history: &Path, extra: &[&str]) -> Value {
+    let mut args = vec![
+        "plan",
+        "next",
+        "--method",
+        method,
+        "--history",
+        history.to_str().unwrap(),
+        "--format",
+        "json",
+    ];
+    args.extend_from_slice(extra);
+    json_of(&run(&args))
+}
+
+#[test]
+fn a_sharp_transition_ends_within_40_shots_with_the_truth_in_the_interval() {
+    // Ricochet exactly above 62 deg, fired as `plan next` says, one shot at a time. Every
+    // method stops within 40 shots, says why, and its interval holds 62.
+    let dir = tempfile::tempdir().unwrap();
+    let history = dir.path().join("shots.csv");
+    for method in ["neyer", "bruceton", "langlie", "3pod", "bayes"] {
+        let mut csv = String::from("obliquity_deg,outcome\n");
+        std::fs::write(&history, &csv).unwrap();
+        let mut shots = 0;
+        let v = loop {
+            let v = next_json(method, &history, &["--max-shots", "40"]);
+            if v["stop"] == Value::Bool(true) {
+                break v;
+            }
+            let x = v["next_obliquity_deg"].as_f64().unwrap();
+            let outcome = if x > 62.0 { "ricochet" } else { "embed" };
+            csv.push_str(&format!("{x},{outcome}\n"));
+            std::fs::write(&history, &csv).unwrap();
+            shots += 1;
+            assert!(shots <= 40, "{method}: no stop after 40 shots");
+        };
+        assert!(
+            v["stop_reason"].as_str().unwrap().contains("sharper"),
+            "{method}: {v}"
+        );
+        let e = &v["estimate"];
+        assert!(e["separated"] == Value::Bool(true), "{method}: {e}");
+        let (lo, hi) = (
+            e["ci_low"].as_f64().unwrap(),
+            e["ci_high"].as_f64().unwrap(),
+        );
+        assert!(lo <= 62.0 && 62.0 <= hi, "{method}: {e}");
+    }
+    // The shot budget ends a series too, and says so.
+    let csv = "obliquity_deg,outcome\n50,embed\n70,ricochet\n";
+    std::fs::write(&history, csv).unwrap();
+    let v = next_json("neyer", &history, &["--max-shots", "2"]);
+    assert_eq!(v["stop"], Value::Bool(true));
+    assert!(
+        v["stop_reason"].as_str().unwrap().contains("--max-shots"),
+        "{v}"
+    );
+}
+
+#[test]
+fn bayes_next_starts_at_the_predictive_mean_and_prints_a_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let history = dir.path().join("shots.csv");
+    std::fs::write(&history, "obliquity_deg,outcome\n").unwrap();
+    let v = next_json("bayes", &history, &["--condition", CONDITION]);
+    let theta = model_critical();
+    assert_eq!(v["predictive"]["mean_deg"].as_f64().unwrap(), theta);
+    assert_eq!(v["predictive"]["sd_deg"].as_f64().unwrap(), 3.6);
+    assert!(
+        (v["next_obliquity_deg"].as_f64().unwrap() - theta).abs() < 0.1,
+        "{v}"
+    );
+    // --prior-sd-deg changes the prior.
+    let v = next_json(
+        "bayes",
+        &history,
+        &["--condition", CONDITION, "--prior-sd-deg", "1.5"],
+    );
+    assert_eq!(v["prior"]["mu"]["sd"].as_f64().unwrap(), 1.5);
+    // The table is rows of names and values, no JSON.
+    let out = run(&[
+        "plan",
+        "next",
+        "--method",
+        "neyer",
+        "--history",
+        data("history_overlap.csv").to_str().unwrap(),
+        "--condition",
+        CONDITION,
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!text.contains('{') && !text.contains('"'), "{text}");
+    assert!(
+        text.contains("estimate.ci_low") && text.contains("start.source"),
+        "{text}"
+    );
+}
+
+#[test]
+fn compare_puts_bayes_and_the_interval_candidates_side_by_side() {
+    let v = json_of(&run(&[
+        "plan",
+        "compare",
+        "--condition",
+        CONDITION,
+        "--methods",
+        "neyer,bayes",
+        "--intervals",
+        "bayes,lr",
+        "--series",
+        "4",
+        "--quiet",
+        "--format",
+        "json",
+    ]));
+    let rows = v["comparison"]["rows"].as_array().unwrap();
+    // Two methods, two intervals, two starts.
+    assert_eq!(rows.len(), 8);
+    for m in ["neyer", "bayes"] {
+        for iv in ["bayes", "lr"] {
+            assert!(rows.iter().any(|r| r["method"] == m && r["interval"] == iv));
+        }
+    }
+    let b = &v["comparison"]["bayes"][0];
+    // sigma 2 deg (default scatter), tau 3.6 deg: 1.6 (2 / 3.6)^2 = 0.4848 shots.
+    assert!(
+        (b["bound_shots"].as_f64().unwrap() - 0.48481).abs() < 1e-4,
+        "{b}"
+    );
+    assert_eq!(b["misspecified_series"], 4);
+    assert_eq!(v["conditions"][0]["predictive_sd_deg"], 3.6);
+}
+
+#[test]
+fn a_sequential_sheet_is_the_next_shot_with_both_follow_ups() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(&[
+        "plan",
+        "sheet",
+        "--method",
+        "bayes",
+        "--condition",
+        CONDITION,
+        "--history",
+        data("history_overlap.csv").to_str().unwrap(),
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = read_sheet(dir.path());
+    assert_eq!(rows.len(), 1);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let v = next_json(
+        "bayes",
+        &data("history_overlap.csv"),
+        &["--condition", CONDITION],
+    );
+    let x = v["next_obliquity_deg"].as_f64().unwrap();
+    assert_eq!(rows[0][col("obliquity_deg")], format!("{x:.2}"));
+    assert_eq!(rows[0][col("velocity_m_s")], "900");
+    assert_eq!(rows[0][col("shot_id")], "S017");
+    let notes = &rows[0][col("notes")];
+    assert!(
+        notes.contains("after a ricochet next") && notes.contains("otherwise next"),
+        "{notes}"
+    );
 }

@@ -328,7 +328,7 @@ pub fn sequential(
             })
         };
         let notes = format!(
-            "sequential {} shot {}: {}; after a ricochet next {}, otherwise next {}",
+            "sequential {} shot {}: {}; after a ricochet next {}; otherwise next {}",
             answer.method.name(),
             shots.len() + 1,
             answer.step.phase,
