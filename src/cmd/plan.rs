@@ -404,6 +404,9 @@ fn next(a: NextArgs) -> CmdResult {
         .as_ref()
         .map(|c| (c.nose.as_str(), c.material.as_str()));
     let hist = read_history(&a.history, "obliquity_deg", filter).map_err(plan_err)?;
+    for warning in &hist.warnings {
+        eprintln!("warning: {warning}");
+    }
     let source = prior_source(a.decision.params.as_deref(), a.decision.prior_sd_deg)?;
     let ans = plan_next::next(&req, &source, &hist.shots).map_err(plan_err)?;
     let skipped = json!({

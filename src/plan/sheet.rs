@@ -446,13 +446,7 @@ fn predict(
     Ok((outcome, crit))
 }
 
-fn csv_cell(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
+use crate::format::{csv_field as csv_cell, html_escape};
 
 /// The sheet as CSV in the log schema: the canonical columns, then the design's other columns
 /// ([`Sheet::extra_columns`], e.g. the planned `velocity_m_s`), which a log reader passes over.
@@ -476,13 +470,6 @@ pub fn to_csv(sheet: &Sheet) -> String {
         out.push('\n');
     }
     out
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// The sheet as a printable HTML page (one row per shot, blank cells to write in).
