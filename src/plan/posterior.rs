@@ -11,13 +11,15 @@
 //! Computation: `log sigma` on 13 nodes `ln sigma_guess + 0.5 j`, `j = -6..6` (the prior's
 //! +-3 sd; trapezoid weights, spectrally accurate for a smooth integrand at a spacing of half a
 //! prior sd). At each node the conditional log-posterior of `mu` is concave (a sum of log-concave
-//! terms and a log-concave prior), so its mode is found by safeguarded Newton, the range where it
-//! lies within 18 of the mode (a density ratio of 1.5e-8) by Newton from the Laplace guess, and
-//! the density is tabulated on 40 equal cells of that range. The marginal CDF of `mu` is the
-//! weighted mixture of the slices' trapezoid CDFs; quantiles by bisection on it. `ln F` and its
-//! derivatives come from a cubic Hermite table (step 1/16 on [-40, 40], error below 1e-7 per
-//! shot; outside it the exact tail forms), which is what makes a posterior per shot affordable in
-//! the simulation study (about 20 000 table look-ups for 30 shots).
+//! terms and a log-concave prior), so its mode is found by safeguarded Newton; a node whose
+//! Laplace-estimated weight is more than 30 (in log) below the best is left out. For the others
+//! the range where the conditional lies within 18 of its mode (a density ratio of 1.5e-8) is
+//! found by Newton from the Laplace guess, and the log density is tabulated on 48 equal cells of
+//! it (log-linear between nodes, exact for an exponential tail and nearly so for a Gaussian).
+//! The marginal CDF of `mu` is the weighted mixture of the slices' CDFs; quantiles by bisection
+//! on it to 1e-7. `ln F` and its derivatives come from a cubic Hermite table (step 1/16 on
+//! [-40, 40], error below 1e-7 per shot; outside it the exact tail forms), which is what makes a
+//! posterior per shot affordable in the simulation study.
 //!
 //! It owns the posterior and nothing of the designs or the stop rule (see [`super`]).
 
@@ -407,6 +409,8 @@ impl Posterior {
                 }
             }
         };
+        // Pass 1: each slice's mode, and its log weight by the Laplace approximation.
+        let mut modes = Vec::with_capacity(2 * SIGMA_HALF_NODES as usize + 1);
         for j in -SIGMA_HALF_NODES..=SIGMA_HALF_NODES {
             let log_offset = j as f64 * SIGMA_STEP * prior.log_sigma_sd;
             let sigma = prior.sigma_guess * log_offset.exp();
@@ -421,6 +425,31 @@ impl Posterior {
             start = mode;
             let top = c.value(mode);
             let (_, curvature) = c.slope(mode);
+            let width = if curvature < 0.0 {
+                (2.0 * std::f64::consts::PI / -curvature).sqrt().min(hi - lo)
+            } else {
+                hi - lo
+            };
+            let prior_j = -0.5 * (j as f64 * SIGMA_STEP).powi(2);
+            modes.push((j, sigma, mode, top, curvature, prior_j + top + width.ln()));
+        }
+        let best = modes
+            .iter()
+            .map(|m| m.5)
+            .fold(f64::NEG_INFINITY, f64::max);
+        // Pass 2: the grid of every slice that can carry weight (a margin of 30 in log weight
+        // over the Laplace estimate, which errs on the large side for flat-topped slices).
+        for &(j, sigma, mode, top, curvature, estimate) in &modes {
+            if estimate < best - 30.0 {
+                continue;
+            }
+            let c = Conditional {
+                shots: &shots,
+                sigma,
+                link,
+                table,
+                prior,
+            };
             let a = c.edge(mode, top, lo, curvature);
             let b = c.edge(mode, top, hi, curvature);
             let (a, b) = if b - a > 1e-12 * (1.0 + mode.abs()) {
@@ -507,7 +536,7 @@ impl Posterior {
             } else {
                 b = m;
             }
-            if b - a <= 1e-9 * (1.0 + m.abs()) {
+            if b - a <= 1e-7 {
                 break;
             }
         }
@@ -538,13 +567,13 @@ impl Posterior {
     }
 
     /// The posterior as weighted points `(mu, sigma, mass)`: each slice's cells in pairs, the
-    /// pair's mass at its centre, points of mass below 1e-9 left out.
+    /// pair's mass at its centre, points of mass below 1e-7 left out.
     fn points(&self) -> Vec<(f64, f64, f64)> {
         let mut out = Vec::with_capacity(self.slices.len() * MU_CELLS / 2);
         for s in &self.slices {
             for g in 0..MU_CELLS / 2 {
                 let mass = s.weight * (s.cdf[2 * g + 2] - s.cdf[2 * g]);
-                if mass > 1e-9 {
+                if mass > 1e-7 {
                     out.push((s.a + s.h * (2 * g + 1) as f64, s.sigma, mass));
                 }
             }
@@ -559,7 +588,7 @@ impl Posterior {
     }
 
     /// The stimulus in `[lo, hi]` that minimises the expected posterior variance of `mu` after
-    /// one more shot: a scan of 33 points, then golden-section search in the cells either side
+    /// one more shot: a scan of 21 points, then golden-section search in the cells either side
     /// of the best.
     pub fn least_expected_variance(&self, lo: f64, hi: f64) -> f64 {
         if hi <= lo {
@@ -567,7 +596,7 @@ impl Posterior {
         }
         let points = self.points();
         let f = |x: f64| expected_variance(&points, self.link, x);
-        let n = 32;
+        let n = 20;
         let step = (hi - lo) / n as f64;
         let mut best = (lo, f64::INFINITY);
         for i in 0..=n {
@@ -579,7 +608,7 @@ impl Posterior {
         }
         let (mut a, mut b) = ((best.0 - step).max(lo), (best.0 + step).min(hi));
         let g = 0.5 * (5f64.sqrt() - 1.0);
-        for _ in 0..24 {
+        for _ in 0..18 {
             let c = b - g * (b - a);
             let d = a + g * (b - a);
             if f(c) <= f(d) {
