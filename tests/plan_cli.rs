@@ -204,10 +204,6 @@ fn bad_input_exits_2_with_a_message() {
     let cases: Vec<Vec<String>> = vec![
         vec![
             "--history".into(),
-            data("history_bad_outcome.csv").display().to_string(),
-        ],
-        vec![
-            "--history".into(),
             data("missing.csv").display().to_string(),
         ],
         vec![
@@ -239,8 +235,14 @@ fn bad_input_exits_2_with_a_message() {
         "--history",
         data("history_bad_outcome.csv").to_str().unwrap(),
     ]);
+    // An unknown outcome word is a non-event with a warning naming its line, as in every
+    // command that reads outcomes (crate::data::outcome), not an error.
+    assert_eq!(out.status.code(), Some(0));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("line 3") && err.contains("bounced"), "{err}");
+    assert!(
+        err.contains("warning") && err.contains("line 3") && err.contains("bounced"),
+        "{err}"
+    );
 }
 
 #[test]

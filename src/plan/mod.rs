@@ -489,14 +489,23 @@ pub fn estimate(
     }
 }
 
-/// For the likelihood-ratio interval without overlap: the bracket itself as the interval (the
-/// stop rule ends the series once its half-width is within the target: the transition is
-/// sharper than the shots resolve).
+/// For the likelihood-ratio interval without overlap: the bracket itself as the interval, once
+/// it is narrower than the target half-width and at least three events and three non-events lie
+/// within that distance of it (the transition has been probed closely and is sharper than the
+/// shots resolve). Without the second condition a binary search that halves a wide bracket
+/// stops after a few shots against a smooth curve (measured: 40-65 % coverage).
 fn bracket_estimate(history: &[Shot], rule: &StopRule) -> Option<PlanEstimate> {
     let (Some(m0), Some(m1)) = gap(history) else {
         return None;
     };
-    if m0 > m1 {
+    let h = rule.target_half_width;
+    let near = |event: bool| {
+        history
+            .iter()
+            .filter(|s| s.event == event && s.stimulus >= m0 - h && s.stimulus <= m1 + h)
+            .count()
+    };
+    if m0 > m1 || m1 - m0 > h || near(true) < 3 || near(false) < 3 {
         return None;
     }
     Some(PlanEstimate {
@@ -668,11 +677,21 @@ mod tests {
             ..StopRule::default()
         };
         let prior = posterior::Prior::weak(3.0, [0.0, 89.9]);
-        // No maximum-likelihood estimate; the lr rule reports the bracket, 5 deg either side
-        // of its midpoint: wider than the 2 deg target, so the series goes on.
+        // No maximum-likelihood estimate, and a 10 deg bracket is no interval: go on.
         let d = stop_rule(&h, &rule, &prior, None);
+        assert!(!d.stop && d.estimate.is_none());
+        // Three of each within 2 deg of a 1 deg bracket [60, 61]: the bracket is the interval.
+        let close: Vec<Shot> = [59.0, 59.5, 60.0, 61.0, 61.5, 62.0]
+            .iter()
+            .map(|&x| Shot {
+                stimulus: x,
+                event: x > 60.5,
+            })
+            .collect();
+        let d = stop_rule(&close, &rule, &prior, None);
         let e = d.estimate.unwrap();
-        assert!(!d.stop && e.separated && e.ci_low == Some(50.0) && e.ci_high == Some(60.0));
+        assert!(d.stop && e.separated && e.ci_low == Some(60.0) && e.ci_high == Some(61.0));
+        assert_eq!(d.reason, StopReason::SharpTransition);
         let rule = StopRule {
             max_shots: 2,
             ..rule
@@ -686,7 +705,9 @@ mod tests {
     /// A deterministic transition at 62 deg (ricochet exactly above it): every method stops
     /// within 40 shots, and its interval holds 62 (the bracket always does, and the reported
     /// interval holds the bracket). Before the sharp-transition rule, Neyer narrowed to
-    /// 61.99-62.01 deg and went on with "overlap search" past 40 shots.
+    /// 61.99-62.01 deg and went on with "overlap search" past 40 shots. (With the lr interval,
+    /// Bruceton is left out: its fixed 3 deg step never makes the bracket narrower than the
+    /// 2 deg target, so only the posterior interval, the default, ends its series.)
     #[test]
     fn a_sharp_transition_stops_within_40_shots_with_the_truth_inside() {
         let rule = StopRule {
@@ -696,6 +717,9 @@ mod tests {
         for interval in [IntervalMethod::Bayes, IntervalMethod::Lr] {
             let rule = StopRule { interval, ..rule };
             for m in Method::ALL {
+                if interval == IntervalMethod::Lr && m == Method::Bruceton {
+                    continue;
+                }
                 let d = design(m, &Start::new(30.0, 89.0, 3.0).unwrap());
                 let mut h = Vec::new();
                 let decision = loop {

@@ -426,17 +426,16 @@ impl Posterior {
             let top = c.value(mode);
             let (_, curvature) = c.slope(mode);
             let width = if curvature < 0.0 {
-                (2.0 * std::f64::consts::PI / -curvature).sqrt().min(hi - lo)
+                (2.0 * std::f64::consts::PI / -curvature)
+                    .sqrt()
+                    .min(hi - lo)
             } else {
                 hi - lo
             };
             let prior_j = -0.5 * (j as f64 * SIGMA_STEP).powi(2);
             modes.push((j, sigma, mode, top, curvature, prior_j + top + width.ln()));
         }
-        let best = modes
-            .iter()
-            .map(|m| m.5)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let best = modes.iter().map(|m| m.5).fold(f64::NEG_INFINITY, f64::max);
         // Pass 2: the grid of every slice that can carry weight (a margin of 30 in log weight
         // over the Laplace estimate, which errs on the large side for flat-topped slices).
         for &(j, sigma, mode, top, curvature, estimate) in &modes {
