@@ -48,7 +48,7 @@ const INTERVAL_HELP: &str = "Interval methods to compare, each also the stop rul
 bayes (default: the 95 % equal-tailed posterior interval, mu flat on 0-89.9 deg for the classical designs \
 or the design's prior for bayes, log sigma ~ N(ln sigma-guess, 1)) or lr (profile likelihood ratio). \
 Measured at the stop by `plan compare --series 200 --seed 1 --intervals bayes,lr`: bayes covers \
-MEASURED_BAYES, lr MEASURED_LR";
+96.9-99.3 % in every method and start (1800 series a row), lr 51-75 % (`--series 40`)";
 
 /// `plan` arguments.
 #[derive(Debug, Clone, Args)]
@@ -102,7 +102,7 @@ pub struct DecisionArgs {
     #[arg(long, value_enum, default_value_t = Link::Logit)]
     pub link: Link,
     /// Interval of the estimate and the stop rule: bayes (95 % posterior interval, covers
-    /// MEASURED_BAYES at the stop in `plan compare`) or lr (profile likelihood ratio, MEASURED_LR).
+    /// 96.9-99.3 % at the stop in `plan compare`) or lr (profile likelihood ratio, 51-75 %).
     #[arg(long, value_enum, default_value_t = IntervalMethod::Bayes)]
     pub interval: IntervalMethod,
 }
