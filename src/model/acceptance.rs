@@ -503,3 +503,35 @@ fn material_and_velocity_trends() {
     );
     assert!(rises >= 11, "rises in {rises}/12");
 }
+
+#[test]
+fn yaw_bounded_set_matches_the_default_without_its_yaw_warning() {
+    // params/table1-crack-yaw3.toml: the default's layer law refitted with the yaw fixed at
+    // 3 deg (issue 12: the fitted yaw must stay <= 3 deg). Measured when made: Table 1 RMS 3.61
+    // deg (the default's 3.59), rise 1.7 flat / 1.3 ogive deg per 100 m/s, Table 4 worst gap
+    // 6.5 deg. Guarded at those figures; the Table 1 shots carry no yaw warning.
+    let prm = shipped_set("table1-crack-yaw3.toml");
+    assert!(prm.yaw_deg.abs() <= super::validity::YAW_WARN_DEG);
+    let c = compare_with_tables(&prm);
+    assert!(c.rms_deg < 3.8, "Table 1 RMS {}", c.rms_deg);
+    assert!(
+        c.rise_flat > 1.0 && c.rise_ogive > 1.0,
+        "{} {}",
+        c.rise_flat,
+        c.rise_ogive
+    );
+    assert!(c.worst_table4_gap_deg < 7.0, "{}", c.worst_table4_gap_deg);
+    for (nose, v) in [(Nose::Flat, 805.0), (Nose::Ogive { crh: 3.0 }, 1020.0)] {
+        let p = Projectile::new(&ProjectileSpec::paper(nose)).unwrap();
+        let shot = super::simulate(&p, &Target::c40(), &prm, v, 60.0).unwrap();
+        assert!(
+            !shot.warnings.iter().any(|w| w.contains("yaw")),
+            "{:?}",
+            shot.warnings
+        );
+    }
+    // The set carries its discrepancy, refitted by `model calibrate` on its own physics angles.
+    let d = prm.discrepancy.as_ref().expect("discrepancy");
+    assert_eq!(d.data.len(), 6);
+    assert_eq!(d.data, prm.provenance.residuals);
+}
