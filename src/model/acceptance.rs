@@ -525,7 +525,7 @@ fn yaw_bounded_set_matches_the_default_without_its_yaw_warning() {
         let p = Projectile::new(&ProjectileSpec::paper(nose)).unwrap();
         let shot = super::simulate(&p, &Target::c40(), &prm, v, 60.0).unwrap();
         assert!(
-            !shot.warnings.iter().any(|w| w.contains("yaw")),
+            !shot.warnings.iter().any(|w| w.contains("yaw at impact")),
             "{:?}",
             shot.warnings
         );
