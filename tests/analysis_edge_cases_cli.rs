@@ -361,3 +361,150 @@ fn pooling_a_significant_term_is_warned() {
         .unwrap()
         .contains("Pooled into the error"));
 }
+
+// ---------------------------------------------------------------------------------------------
+// Issue 13: refusals in the user's words (exit 2) and digits kept.
+
+fn anova_args<'a>(file: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec![
+        "anova",
+        file,
+        "--response",
+        "y",
+        "--factors",
+        "a",
+        "--format",
+        "json",
+    ];
+    v.extend_from_slice(extra);
+    v
+}
+
+#[test]
+fn out_of_range_and_constant_inputs_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    for (bad, what) in [
+        ("1e400", "outside the range"),
+        ("1e-400", "outside the range"),
+    ] {
+        let f = common::write(
+            d.path(),
+            "big.csv",
+            &format!("a,y\nx,1\nx,2\nz,{bad}\nz,3\n"),
+        );
+        let out = common::run(&anova_args(f.to_str().unwrap(), &[]));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("line 4") && err.contains("'y'") && err.contains(what),
+            "{err}"
+        );
+    }
+    let f = common::write(d.path(), "const.csv", "x,y\n1,5\n2,5\n3,5\n4,5\n");
+    let out = common::run(&["regress", f.to_str().unwrap(), "--y", "y", "--x", "x"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("column 'y'") && err.contains("constant"),
+        "{err}"
+    );
+    let f = common::write(d.path(), "line.csv", "x,y\n1,1\n2,2.1\n3,2.9\n4,4.2\n");
+    let out = common::run(&[
+        "regress",
+        f.to_str().unwrap(),
+        "--y",
+        "y",
+        "--x",
+        "x",
+        "--predict",
+        "nan",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a finite number"));
+}
+
+#[test]
+fn invalid_terms_and_empty_interaction_cells_are_named() {
+    let d = tempfile::tempdir().unwrap();
+    // 2 x 2 with one empty cell (a=a2, b=b2) and replicates elsewhere.
+    let f = common::write(
+        d.path(),
+        "cells.csv",
+        "a,b,y\na1,b1,1\na1,b1,1.5\na1,b2,2\na1,b2,2.5\na2,b1,3\na2,b1,3.2\n",
+    );
+    let p = f.to_str().unwrap();
+    let out = common::run(&[
+        "anova",
+        p,
+        "--response",
+        "y",
+        "--factors",
+        "a,b",
+        "--interaction",
+        "a:b",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("a=a2, b=b2") && !err.contains("a:b[a"),
+        "{err}"
+    );
+    let out = common::run(&[
+        "anova",
+        p,
+        "--response",
+        "y",
+        "--factors",
+        "a,b",
+        "--interaction",
+        "a:a",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(err.contains("names factor 'a' twice"), "{err}");
+}
+
+#[test]
+fn same_number_labels_are_one_level_and_inputs_echo_as_written() {
+    let d = tempfile::tempdir().unwrap();
+    let f = common::write(
+        d.path(),
+        "lv.csv",
+        "a,y\n1,12.0041\n1.0,12.0043\n2,12.0045\n2,12.0047\n",
+    );
+    let v: serde_json::Value = {
+        let out = common::run(&anova_args(f.to_str().unwrap(), &[]));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    assert_eq!(v["rows"][0]["df"], 1, "'1' and '1.0' are one level");
+    assert!(v["notes"]
+        .to_string()
+        .contains("'1' and '1.0' are the same number"));
+    // Level 1's mean is (12.0041 + 12.0043) / 2 = 12.0042 exactly in decimal: printed so.
+    let m = &v["lsmeans"][0];
+    assert_eq!(m["mean"].to_string(), "12.0042");
+}
+
+#[test]
+fn nominal_type_ii_refuses_a_zero_mean_run() {
+    let d = tempfile::tempdir().unwrap();
+    let f = common::write(d.path(), "sn.csv", "a,y1,y2\nx,-1,1\nz,2,3\n");
+    let out = common::run(&[
+        "range",
+        f.to_str().unwrap(),
+        "--response",
+        "y1,y2",
+        "--factors",
+        "a",
+        "--sn",
+        "nominal2",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("has mean 0"), "{err}");
+}

@@ -413,3 +413,384 @@ fn selftest_strd_passes_on_the_reference_sets_and_fails_on_a_bad_certificate() {
     let out = run(&["selftest", "strd", d.path().to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(3));
 }
+
+// ---------------------------------------------------------------------------------------------
+// Issue 13: references from statsmodels 0.15 / scipy 1.17 (scripts/statsmodels_anova.py, run on
+// this machine), on the files in tests/data named in each test.
+
+fn data(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+/// Relative agreement to `digits` significant digits.
+fn agree(a: &Value, b: f64, digits: i32) -> bool {
+    let a = a.as_f64().unwrap_or(f64::NAN);
+    (a - b).abs() <= 10f64.powi(-digits) * b.abs().max(1e-300)
+}
+
+fn anova_json(file: &str, extra: &[&str]) -> Value {
+    let f = data(file);
+    let mut args = vec!["anova", f.as_str(), "--format", "json"];
+    args.extend_from_slice(extra);
+    json(&run(&args))
+}
+
+#[test]
+fn type_i_ii_iii_match_statsmodels_on_unbalanced_data() {
+    // anova_lm(ols("y ~ C(a, Sum) * C(b, Sum)"), typ=1/2/3).
+    let base = [
+        "--response",
+        "y",
+        "--factors",
+        "a,b",
+        "--interaction",
+        "a:b",
+    ];
+    let cases: [(&str, [f64; 3]); 3] = [
+        (
+            "I",
+            [8.375177566195458, 6.108862356210517, 0.5002366794799464],
+        ),
+        (
+            "II",
+            [10.679840722353255, 6.108862356210371, 0.5002366794799551],
+        ),
+        (
+            "III",
+            [10.409545820231715, 6.367219434678322, 0.5002366794799551],
+        ),
+    ];
+    for (t, ss) in cases {
+        let mut args = base.to_vec();
+        args.extend(["--ss-type", t]);
+        let v = anova_json("anova_unbalanced.csv", &args);
+        for (src, want) in ["a", "b", "a:b"].iter().zip(ss) {
+            assert!(
+                agree(&row(&v, src)["ss"], want, 10),
+                "type {t} {src}: {}",
+                row(&v, src)["ss"]
+            );
+        }
+        assert!(agree(&row(&v, "Error")["ss"], 9.147193459166662, 11));
+        let notes = v["notes"].to_string();
+        assert!(
+            notes.contains("'a' and 'b'") && notes.contains("depend on the order"),
+            "{notes}"
+        );
+    }
+    // The old spellings stay.
+    let mut args = base.to_vec();
+    args.extend(["--ss-type", "partial"]);
+    let v = anova_json("anova_unbalanced.csv", &args);
+    assert!(agree(&row(&v, "a")["ss"], 10.409545820231715, 10));
+}
+
+#[test]
+fn least_squares_means_match_statsmodels() {
+    // Equal-weight averages of the OLS predictions over the other factor's levels, standard
+    // errors from the parameter covariance (the reference grid of emmeans).
+    let v = anova_json(
+        "anova_unbalanced.csv",
+        &[
+            "--response",
+            "y",
+            "--factors",
+            "a,b",
+            "--interaction",
+            "a:b",
+        ],
+    );
+    let ls = v["lsmeans"].as_array().unwrap();
+    let want = [
+        (
+            "a",
+            "a1",
+            12.628849999999998,
+            0.3828702636255477,
+            11.801709082971719,
+        ),
+        (
+            "a",
+            "a3",
+            12.203725000000004,
+            0.35090639288235415,
+            11.445637827464548,
+        ),
+        (
+            "a",
+            "a2",
+            13.945220833333327,
+            0.3203322449240593,
+            13.253185091745028,
+        ),
+        (
+            "b",
+            "b1",
+            12.314075000000006,
+            0.2910261770580521,
+            11.6853511688736,
+        ),
+        (
+            "b",
+            "b2",
+            13.53778888888888,
+            0.2842308545868878,
+            12.923745459439735,
+        ),
+    ];
+    for (i, (f, l, m, se, low)) in want.iter().enumerate() {
+        assert_eq!(ls[i]["factor"], *f);
+        assert_eq!(ls[i]["level"], *l);
+        assert!(agree(&ls[i]["mean"], *m, 12), "{}", ls[i]);
+        assert!(agree(&ls[i]["std_error"], *se, 11), "{}", ls[i]);
+        assert!(agree(&ls[i]["low"], *low, 11), "{}", ls[i]);
+    }
+    // Interaction cells follow the factor levels; effect sizes on every effect row.
+    assert!(ls
+        .iter()
+        .any(|m| m["factor"] == "a:b" && m["level"] == "a3:b2"));
+    assert!(row(&v, "a")["partial_eta_sq"].is_number() && row(&v, "a")["omega_sq"].is_number());
+}
+
+#[test]
+fn missing_run_optimum_is_the_least_squares_prediction() {
+    // Table 6 without run 9: type I SS of nose listed first 110.708..., last 142.916...;
+    // statsmodels' get_prediction at nose=3, material=3, velocity=3 (the best combination of
+    // the additive fit): 76.6667, CI 43.18-110.15, PI 34.31-119.02.
+    let f = [
+        "--response",
+        "y",
+        "--factors",
+        "nose,material,velocity",
+        "--optimum",
+    ];
+    let v = anova_json("l9_missing_run.csv", &f);
+    assert!(agree(&row(&v, "nose")["ss"], 110.70833333333391, 11));
+    let o = &v["optimum"];
+    assert_eq!(
+        o["levels"],
+        serde_json::json!([["nose", "3"], ["material", "3"], ["velocity", "3"]])
+    );
+    assert!(agree(&o["predicted"], 76.66666666666669, 12));
+    assert!(
+        agree(&o["ci"][0], 43.182877181057606, 11) && agree(&o["ci"][1], 110.15045615227577, 11)
+    );
+    assert!(
+        agree(&o["pi"][0], 34.312650879417696, 11) && agree(&o["pi"][1], 119.02068245391567, 11)
+    );
+    let notes = v["notes"].to_string();
+    assert!(
+        notes.contains("no observation at nose=3, material=3"),
+        "{notes}"
+    );
+    let last = anova_json(
+        "l9_missing_run.csv",
+        &["--response", "y", "--factors", "material,velocity,nose"],
+    );
+    assert!(agree(&row(&last, "nose")["ss"], 142.91666666666723, 11));
+}
+
+#[test]
+fn tukey_and_bonferroni_match_scipy() {
+    // Tukey-Kramer with scipy.stats.studentized_range (pairwise_tukeyhsd gives the same
+    // intervals); Bonferroni with scipy.stats.t. Levels in file order: ogive, cone, hemi, flat.
+    let base = [
+        "--response",
+        "angle_deg",
+        "--factors",
+        "nose",
+        "--compare",
+        "nose",
+    ];
+    let v = anova_json("oneway_tukey.csv", &base);
+    let c = v["comparisons"].as_array().unwrap();
+    let want = [
+        (
+            "ogive",
+            "cone",
+            2.707000000000015,
+            0.0807364414437366,
+            5.333263558556293,
+            0.04241884431206444,
+        ),
+        (
+            "ogive",
+            "hemi",
+            -1.2158333333333289,
+            -3.3934160394120148,
+            0.961749372745357,
+            0.3980710560407277,
+        ),
+        (
+            "ogive",
+            "flat",
+            -4.0844999999999985,
+            -6.496877118198318,
+            -1.6721228818016787,
+            0.0011408006741414622,
+        ),
+        (
+            "cone",
+            "hemi",
+            -3.922833333333344,
+            -6.465702089593317,
+            -1.3799645770733706,
+            0.0025611717314873994,
+        ),
+        (
+            "cone",
+            "flat",
+            -6.791500000000013,
+            -9.538112173233976,
+            -4.0448878267660495,
+            2.4754743806587598e-05,
+        ),
+        (
+            "hemi",
+            "flat",
+            -2.8686666666666696,
+            -5.189977630964492,
+            -0.5473557023688471,
+            0.013837387376584243,
+        ),
+    ];
+    assert_eq!(c.len(), 6);
+    for (i, (a, b, d, lo, hi, p)) in want.iter().enumerate() {
+        assert_eq!(
+            (c[i]["level_a"].as_str(), c[i]["level_b"].as_str()),
+            (Some(*a), Some(*b))
+        );
+        assert!(agree(&c[i]["difference"], *d, 12), "{}", c[i]);
+        assert!(
+            agree(&c[i]["low"], *lo, 9) && agree(&c[i]["high"], *hi, 9),
+            "{}",
+            c[i]
+        );
+        assert!(agree(&c[i]["p_adjusted"], *p, 8), "{}", c[i]);
+    }
+    let mut args = base.to_vec();
+    args.extend(["--method", "bonferroni"]);
+    let v = anova_json("oneway_tukey.csv", &args);
+    let c0 = &v["comparisons"][0];
+    assert!(
+        agree(&c0["low"], -0.06583245993146924, 10) && agree(&c0["high"], 5.479832459931499, 10)
+    );
+    assert!(agree(&c0["p_adjusted"], 0.057774333209189635, 10));
+}
+
+#[test]
+fn diagnostics_match_statsmodels() {
+    // OLSInfluence of ols("y ~ C(a) + C(b)") (first three observations in file order),
+    // normal_ad of its residuals, scipy.stats.levene over the six cells.
+    let v = anova_json(
+        "anova_unbalanced.csv",
+        &[
+            "--response",
+            "y",
+            "--factors",
+            "a,b",
+            "--ss-type",
+            "II",
+            "--diagnostics",
+        ],
+    );
+    assert!(agree(&row(&v, "a")["ss"], 10.67984072235332, 11));
+    let g = &v["diagnostics"];
+    let obs = g["observations"].as_array().unwrap();
+    let want = [
+        (
+            -2.660495777467159,
+            -3.5368422562806545,
+            0.2368421052631579,
+            0.5491736210110799,
+        ),
+        (
+            0.0703602690893384,
+            0.06798569767438105,
+            0.2603383458646618,
+            0.0004356121944637164,
+        ),
+        (
+            0.7186382494046801,
+            0.7065399108156367,
+            0.2828947368421052,
+            0.050933394818392645,
+        ),
+    ];
+    for (o, (r, t, h, d)) in obs.iter().zip(want) {
+        assert!(
+            agree(&o["standardized"], r, 10) && agree(&o["studentized"], t, 10),
+            "{o}"
+        );
+        assert!(
+            agree(&o["leverage"], h, 12) && agree(&o["cooks_d"], d, 10),
+            "{o}"
+        );
+    }
+    assert_eq!(obs[0]["line"], 4);
+    assert!(agree(&g["normality"]["statistic"], 0.3602736801830986, 9));
+    assert!(agree(&g["normality"]["p"], 0.4105569585286624, 9));
+    assert!(agree(&g["levene"]["statistic"], 2.661731510041891, 11));
+    assert!(agree(&g["levene"]["p"], 0.07197308617277921, 10));
+    assert!(agree(
+        &g["brown_forsythe"]["statistic"],
+        0.6066567857592647,
+        11
+    ));
+    assert!(agree(&g["brown_forsythe"]["p"], 0.6964831653846573, 10));
+}
+
+#[test]
+fn regression_weights_vif_and_lack_of_fit_match_statsmodels() {
+    let f = data("regress_lof.csv");
+    let v = json(&run(&[
+        "regress",
+        &f,
+        "--y",
+        "y",
+        "--x",
+        "x",
+        "--weights",
+        "w",
+        "--format",
+        "json",
+    ]));
+    // wls("y ~ x", weights=w).
+    assert!(agree(
+        &v["coefficients"][0]["estimate"],
+        2.4890704626334523,
+        12
+    ));
+    assert!(agree(
+        &v["coefficients"][1]["estimate"],
+        0.4209359430604982,
+        12
+    ));
+    assert!(agree(
+        &v["coefficients"][0]["std_error"],
+        0.16565870097439336,
+        12
+    ));
+    assert!(agree(
+        &v["coefficients"][1]["std_error"],
+        0.042619584316256086,
+        12
+    ));
+    assert!(agree(&v["r_squared"], 0.9070173359715261, 12));
+    // anova_lm(ols("y ~ x"), ols("y ~ C(x)")): the lack-of-fit F.
+    let v = json(&run(&[
+        "regress", &f, "--y", "y", "--x", "x", "--format", "json",
+    ]));
+    assert!(agree(&v["lack_of_fit"]["f"], 2.0680278660891886, 11));
+    assert!(agree(&v["lack_of_fit"]["p"], 0.2220844656198154, 11));
+    // variance_inflation_factor on [const, x, z].
+    let v = json(&run(&[
+        "regress", &f, "--y", "y", "--x", "x,z", "--format", "json",
+    ]));
+    assert!(agree(&v["vif"][0]["vif"], 17.494740064297673, 11));
+}
