@@ -144,3 +144,32 @@ out["regress"] = {
     "lof_F": float(lof["F"][1]), "lof_p": float(lof["Pr(>F)"][1]),
 }
 print(json.dumps(out, indent=1))
+
+# 5. Binary fit with a velocity covariate (tests/data/shots_velocity.csv): Logit, Probit and the
+# complementary log-log GLM, deviance, Hosmer-Lemeshow (10 groups by np.array_split of the shots
+# sorted by fitted p) and x50 at 900 m/s with its delta-method (Wald) interval; every fit by Newton
+# with the observed information (as ricochet), also for the cloglog GLM.
+sh = pd.read_csv(D / "shots_velocity.csv", comment="#")
+y = (sh["outcome"] == "ricochet").astype(float).values
+X = sm.add_constant(sh[["obliquity_deg", "velocity_m_s"]].astype(float))
+binres = {}
+for name, model in [("logit", lambda: sm.Logit(y, X)), ("probit", lambda: sm.Probit(y, X)),
+                    ("cloglog", lambda: sm.GLM(y, X, family=sm.families.Binomial(link=sm.families.links.CLogLog())))]:
+    r = model().fit(**({"disp": 0, "method": "newton", "tol": 1e-12, "maxiter": 200} if name != "cloglog" else {"method": "newton", "tol": 1e-13, "maxiter": 200}))
+    b = np.asarray(r.params); cov = np.asarray(r.cov_params())
+    eta50 = {"logit": 0.0, "probit": 0.0, "cloglog": np.log(-np.log(0.5))}[name]
+    x50 = (eta50 - b[0] - b[2] * 900) / b[1]
+    g = np.array([-1, -x50, -900]) / b[1]
+    se = float(np.sqrt(g @ cov @ g))
+    z = stats.norm.ppf(0.975)
+    p_fit = np.asarray(r.predict(X))
+    order = np.argsort(p_fit, kind="stable")
+    hl = 0.0
+    for idx in np.array_split(order, 10):
+        o, e, m = y[idx].sum(), p_fit[idx].sum(), len(idx)
+        hl += (o - e) ** 2 / (e * (1 - e / m))
+    llf = float(r.llf)
+    binres[name] = {"params": b.tolist(), "bse": np.sqrt(np.diag(cov)).tolist(), "deviance": -2 * llf,
+                    "x50_900": x50, "ci": [x50 - z * se, x50 + z * se], "hl": hl, "hl_p": float(stats.chi2.sf(hl, 8))}
+out["binary_velocity"] = binres
+print(json.dumps(out["binary_velocity"], indent=1))

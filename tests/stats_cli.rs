@@ -794,3 +794,74 @@ fn regression_weights_vif_and_lack_of_fit_match_statsmodels() {
     ]));
     assert!(agree(&v["vif"][0]["vif"], 17.494740064297673, 11));
 }
+
+#[test]
+fn velocity_covariate_binary_fit_matches_statsmodels() {
+    // sm.Logit and sm.GLM(Binomial(CLogLog)) by Newton on [const, obliquity_deg, velocity_m_s]
+    // (scripts/statsmodels_anova.py, "binary_velocity"); x50 at 900 m/s with the delta-method
+    // interval; Hosmer-Lemeshow with 10 array_split groups.
+    let f = data("shots_velocity.csv");
+    let cases = [
+        (
+            "logit",
+            [
+                -27.687371749926005,
+                0.3965685608979256,
+                0.0013340591516108433,
+            ],
+            [11.846485593725173, 0.1305406414909348, 0.006887857506109525],
+            27.94588377559597,
+            [66.7897587582435, 64.3902872445585, 69.1892302719285],
+            4.099677474190237,
+        ),
+        (
+            "cloglog",
+            [
+                -17.251576259122654,
+                0.25967258992002923,
+                -0.0007019827938809495,
+            ],
+            [6.937063173401734, 0.08097913889232214, 0.004629548479399218],
+            28.117337431191842,
+            [67.4574388403045, 64.98579858340266, 69.92907909720635],
+            6.526992624677339,
+        ),
+    ];
+    for (link, est, se, dev, at, hl) in cases {
+        let v = json(&run(&[
+            "critical-angle",
+            "--data",
+            &f,
+            "--covariate",
+            "velocity_m_s",
+            "--at",
+            "velocity_m_s=900",
+            "--link",
+            link,
+            "--format",
+            "json",
+        ]));
+        let g = &v[0];
+        for j in 0..3 {
+            assert!(
+                agree(&g["terms"][j]["estimate"], est[j], 9),
+                "{link}: {}",
+                g["terms"]
+            );
+            assert!(
+                agree(&g["terms"][j]["std_error"], se[j], 9),
+                "{link}: {}",
+                g["terms"]
+            );
+        }
+        assert!(agree(&g["deviance"], dev, 11));
+        assert!(agree(&g["hosmer_lemeshow"]["statistic"], hl, 9));
+        let a = &g["at"][0];
+        assert_eq!(a["velocity_m_s"], 900.0);
+        assert!(agree(&a["critical_obliquity_deg"], at[0], 10), "{a}");
+        assert!(
+            agree(&a["ci_low"], at[1], 10) && agree(&a["ci_high"], at[2], 10),
+            "{a}"
+        );
+    }
+}

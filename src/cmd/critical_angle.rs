@@ -3,7 +3,8 @@
 //! ```text
 //! ricochet critical-angle --nose ogive --material 35CrMnSi --velocity-m-s 900 [model flags]
 //!     [--format table|json|csv|markdown]
-//! ricochet critical-angle --data SHOTS.csv --by nose,material [--link logit|probit]
+//! ricochet critical-angle --data SHOTS.csv --by nose,material [--link logit|probit|cloglog]
+//!     [--covariate velocity_m_s --at velocity_m_s=900]
 //! ```
 //! With `--data` the binary outcomes of measured shots are fitted instead (the data engine).
 
@@ -30,6 +31,13 @@ pub struct CriticalAngleArgs {
     /// Group the data by these columns (comma-separated), e.g. nose,material.
     #[arg(long, value_delimiter = ',')]
     pub by: Vec<String>,
+    /// Covariate columns of the binary-outcome fit (e.g. velocity_m_s), comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    pub covariate: Vec<String>,
+    /// Covariate values to give the critical angle at, e.g. velocity_m_s=900 (repeatable;
+    /// several comma-separated values give several points).
+    #[arg(long)]
+    pub at: Vec<String>,
     /// Link function of the binary-outcome fit.
     #[arg(long, value_enum, default_value_t = Link::Logit)]
     pub link: Link,

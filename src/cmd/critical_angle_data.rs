@@ -8,6 +8,11 @@
 //! an obliquity outside [0, 90) deg or a shot id used twice is an input error (exit 2).
 //! Groups come out in order of their `--by` values, numerically for a numeric column; in CSV the
 //! numbers are written in full (shortest round-trip form), in the table and Markdown to 2 decimals.
+//! With `--covariate velocity_m_s [--at velocity_m_s=900]` each group is also fitted as
+//! `P = F(b0 + b1 obliquity + c velocity)` ([`crate::stats::binomial`]: Firth's estimate under
+//! separation with the logit link) and gains `method`, `terms: [{term, estimate, std_error}]`,
+//! `deviance`, `hosmer_lemeshow` and `at: [{velocity_m_s, critical_obliquity_deg, ci_low,
+//! ci_high}]` (95 % Wald intervals).
 //! JSON: an array with one object per group: the `--by` columns, `critical_obliquity_deg`,
 //! `ci_low`, `ci_high` (95 % profile likelihood; null when open), `n`, `n_ricochet`, `status`,
 //! `p10_deg`/`p90_deg`, and, when no estimate exists, `bracket` = [highest obliquity without
@@ -18,6 +23,7 @@ use super::{print_json, CliError, CmdResult, Format};
 use crate::data::binary::{fit, BinaryFit, Link, Separation};
 use crate::data::checks::OBLIQUITY_DOMAIN_DEG;
 use crate::data::outcome::read_outcome;
+use crate::stats::binomial;
 use crate::table::{read_table, CsvOptions};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
@@ -45,6 +51,21 @@ impl Ord for OrderedNumber {
     }
 }
 
+/// One group's shots: obliquity, event, covariate values.
+type Group = (Vec<f64>, Vec<bool>, Vec<Vec<f64>>);
+
+/// The group's `--by` values, as `nose=ogive, material=35CrMnSi` (or `all shots`).
+fn group_label(by: &[String], key: &GroupKey) -> String {
+    if by.is_empty() {
+        return "all shots".into();
+    }
+    by.iter()
+        .zip(key)
+        .map(|(n, (_, v))| format!("{n}={}", v.as_deref().unwrap_or("")))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Confidence level of the reported intervals.
 const LEVEL: f64 = 0.95;
 
@@ -54,11 +75,69 @@ pub fn run(args: &super::critical_angle::CriticalAngleArgs) -> CmdResult {
         .data
         .as_deref()
         .ok_or_else(|| CliError::input("--data SHOTS.csv is required for the data source"))?;
-    run_data(path, &args.by, args.link, args.format)
+    let at = binomial::parse_at(&args.at, &args.covariate).map_err(CliError::input)?;
+    let cov = Covariates {
+        names: args.covariate.clone(),
+        at,
+    };
+    run_data(path, &args.by, args.link, &cov, args.format)
+}
+
+/// Covariates of the binary fit and the settings to give the critical angle at.
+pub struct Covariates {
+    /// Covariate columns (e.g. velocity_m_s).
+    pub names: Vec<String>,
+    /// Points (one value per covariate each).
+    pub at: Vec<Vec<f64>>,
+}
+
+/// The covariate fit of one group: `terms`, `at`, `deviance`, `hosmer_lemeshow`, `method`.
+fn covariate_json(
+    x: &[f64],
+    z: &[Vec<f64>],
+    y: &[bool],
+    link: Link,
+    cov: &Covariates,
+) -> Result<Map<String, Value>, String> {
+    let columns: Vec<(String, Vec<f64>)> = cov
+        .names
+        .iter()
+        .enumerate()
+        .map(|(j, n)| (n.clone(), z.iter().map(|r| r[j]).collect()))
+        .collect();
+    let f = binomial::fit("obliquity_deg", x, &columns, y, link).map_err(|e| e.to_string())?;
+    let mut m = Map::new();
+    m.insert("method".into(), json!(f.method));
+    m.insert("terms".into(), json!(f.terms));
+    m.insert("deviance".into(), json!(f.deviance));
+    m.insert("hosmer_lemeshow".into(), json!(f.hosmer_lemeshow));
+    let at: Vec<Value> = cov
+        .at
+        .iter()
+        .map(|pt| {
+            let a = f.critical_at(0.5, pt, LEVEL);
+            let mut o = Map::new();
+            for (n, v) in cov.names.iter().zip(pt) {
+                o.insert(n.clone(), json!(v));
+            }
+            o.insert("critical_obliquity_deg".into(), json!(a.critical));
+            o.insert("ci_low".into(), json!(a.ci_low));
+            o.insert("ci_high".into(), json!(a.ci_high));
+            Value::Object(o)
+        })
+        .collect();
+    m.insert("at".into(), json!(at));
+    Ok(m)
 }
 
 /// Fits every group of the shots file and prints the result.
-pub fn run_data(path: &Path, by: &[String], link: Link, format: Format) -> CmdResult {
+pub fn run_data(
+    path: &Path,
+    by: &[String],
+    link: Link,
+    cov: &Covariates,
+    format: Format,
+) -> CmdResult {
     // All text: a number column is then parsed cell by cell, so bad cells name their line.
     let table = read_table(path, CsvOptions { all_text: true }).map_err(CliError::input)?;
     let obliquity = table.numbers("obliquity_deg").map_err(CliError::input)?;
@@ -76,8 +155,13 @@ pub fn run_data(path: &Path, by: &[String], link: Link, format: Format) -> CmdRe
     } else {
         None
     };
+    let covariates: Vec<Vec<Option<f64>>> = cov
+        .names
+        .iter()
+        .map(|n| table.numbers(n).map_err(CliError::input))
+        .collect::<Result<_, _>>()?;
     let mut first_line_of_id: BTreeMap<&str, u64> = BTreeMap::new();
-    let mut groups: BTreeMap<GroupKey, (Vec<f64>, Vec<bool>)> = BTreeMap::new();
+    let mut groups: BTreeMap<GroupKey, Group> = BTreeMap::new();
     for row in 0..table.height() {
         let line = table.line(row);
         if let Some(id) = shot_id.as_ref().and_then(|c| c[row].as_deref()) {
@@ -115,6 +199,15 @@ pub fn run_data(path: &Path, by: &[String], link: Link, format: Format) -> CmdRe
         let Some(event) = cell.event() else {
             continue;
         };
+        let z: Option<Vec<f64>> = covariates.iter().map(|c| c[row]).collect();
+        let Some(z) = z else {
+            eprintln!(
+                "warning: {}: line {line}: a covariate ({}) is empty; row left out",
+                path.display(),
+                cov.names.join(", ")
+            );
+            continue;
+        };
         let key: GroupKey = keys
             .iter()
             .zip(&numeric)
@@ -131,9 +224,10 @@ pub fn run_data(path: &Path, by: &[String], link: Link, format: Format) -> CmdRe
         let entry = groups.entry(key).or_default();
         entry.0.push(x);
         entry.1.push(event);
+        entry.2.push(z);
     }
     let mut out = Vec::new();
-    for (key, (x, y)) in &groups {
+    for (key, (x, y, z)) in &groups {
         let f = fit(x, y, link).map_err(CliError::internal)?;
         let mut m = Map::new();
         for ((name, (_, value)), &is_num) in by.iter().zip(key).zip(&numeric) {
@@ -145,6 +239,16 @@ pub fn run_data(path: &Path, by: &[String], link: Link, format: Format) -> CmdRe
             m.insert(name.clone(), v);
         }
         m.extend(group_json(&f));
+        if !cov.names.is_empty() {
+            let c = covariate_json(x, z, y, link, cov).map_err(|e| {
+                CliError::input(format!(
+                    "{}: group {}: {e}",
+                    path.display(),
+                    group_label(by, key)
+                ))
+            })?;
+            m.extend(c);
+        }
         out.push(Value::Object(m));
     }
     if format == Format::Json {

@@ -31,6 +31,9 @@ pub enum Link {
     Logit,
     /// Probit: `F(eta) = Phi(eta)`.
     Probit,
+    /// Complementary log-log: `F(eta) = 1 - exp(-exp(eta))` (asymmetric: the probability
+    /// rises slowly and saturates fast).
+    Cloglog,
 }
 
 impl std::str::FromStr for Link {
@@ -39,7 +42,10 @@ impl std::str::FromStr for Link {
         match s.to_ascii_lowercase().as_str() {
             "logit" => Ok(Link::Logit),
             "probit" => Ok(Link::Probit),
-            _ => Err(format!("unknown link '{s}' (expected logit or probit)")),
+            "cloglog" => Ok(Link::Cloglog),
+            _ => Err(format!(
+                "unknown link '{s}' (expected logit, probit or cloglog)"
+            )),
         }
     }
 }
@@ -50,7 +56,22 @@ impl Link {
         match self {
             Link::Logit => (p / (1.0 - p)).ln(),
             Link::Probit => standard_normal().inverse_cdf(p),
+            Link::Cloglog => (-(-p).ln_1p()).ln(),
         }
+    }
+
+    /// `F(eta)`, the probability of an event at linear predictor `eta`.
+    pub fn probability(self, eta: f64) -> f64 {
+        match self {
+            Link::Logit => logistic(eta),
+            Link::Probit => standard_normal().cdf(eta),
+            Link::Cloglog => -(-eta.exp()).exp_m1(),
+        }
+    }
+
+    /// `(log-likelihood, first, second derivative in eta)` of one binary observation.
+    pub fn log_likelihood_terms(self, eta: f64, event: bool) -> (f64, f64, f64) {
+        self.terms(eta, event)
     }
 
     /// `(log-likelihood, first, second derivative in eta)` of one observation.
@@ -71,6 +92,26 @@ impl Link {
                 let z = q * eta;
                 let (log_cdf, mills) = log_phi_and_mills(z);
                 (log_cdf, q * mills, -mills * (z + mills))
+            }
+            Link::Cloglog => {
+                let u = eta.exp();
+                if !event {
+                    // log(1 - F) = -exp(eta).
+                    return (-u, -u, -u);
+                }
+                // log F = log(1 - exp(-u)); d/deta = u / expm1(u);
+                // d2/deta2 = u (expm1(u) - u e^u) / expm1(u)^2.
+                let em1 = u.exp_m1();
+                if u < 1e-300 {
+                    return (eta, 1.0, 0.0);
+                }
+                let d1 = u / em1;
+                let d2 = if u > 700.0 {
+                    0.0
+                } else {
+                    u * (em1 - u * u.exp()) / (em1 * em1)
+                };
+                ((-(-u).exp_m1()).ln(), d1, d2)
             }
         }
     }

@@ -33,6 +33,7 @@ pub mod anova;
 pub mod anova_run;
 pub mod audit;
 pub mod balance;
+pub mod binomial;
 pub mod comparisons;
 pub mod dd;
 pub mod decimal;
