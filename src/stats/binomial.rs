@@ -281,7 +281,9 @@ pub fn fit(
     let slope_max = b.rows(1, p - 1).amax();
     let l_mle: f64 = {
         let eta = &design * &b;
-        (0..n).map(|i| link.log_likelihood_terms(eta[i], y[i]).0).sum()
+        (0..n)
+            .map(|i| link.log_likelihood_terms(eta[i], y[i]).0)
+            .sum()
     };
     let mut method = "maximum likelihood";
     if !ok || slope_max > 25.0 || l_mle > -1e-6 * n as f64 {

@@ -124,19 +124,34 @@ impl CellFit {
                 means,
                 counts,
             } => {
+                // Sparse: fixed levels' weights, plus a uniform weight over all levels (a part
+                // that averages over the factor); O(parts) unless something is averaged.
                 let l = means.len();
-                let mut weight = vec![0.0; l];
+                let mut fixed: Vec<(usize, f64)> = Vec::new();
+                let mut uniform = 0.0;
                 for (lv, w) in parts {
                     match lv[*factor] {
-                        Some(i) => weight[i] += w,
-                        None => weight.iter_mut().for_each(|x| *x += w / l as f64),
+                        Some(i) => match fixed.iter_mut().find(|(k, _)| *k == i) {
+                            Some(e) => e.1 += w,
+                            None => fixed.push((i, *w)),
+                        },
+                        None => uniform += w / l as f64,
                     }
                 }
                 let mut value = super::sum::NeumaierSum::new();
                 let mut var = super::sum::NeumaierSum::new();
-                for i in 0..l {
-                    value.add(weight[i] * means[i]);
-                    var.add(weight[i] * weight[i] / counts[i] as f64);
+                if uniform != 0.0 {
+                    for i in 0..l {
+                        let extra = fixed.iter().find(|(k, _)| *k == i).map_or(0.0, |e| e.1);
+                        let w = uniform + extra;
+                        value.add(w * means[i]);
+                        var.add(w * w / counts[i] as f64);
+                    }
+                } else {
+                    for &(i, w) in &fixed {
+                        value.add(w * means[i]);
+                        var.add(w * w / counts[i] as f64);
+                    }
                 }
                 (value.total(), var.total())
             }
