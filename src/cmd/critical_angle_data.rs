@@ -254,6 +254,12 @@ pub fn run_data(
     if format == Format::Json {
         return print_json(&out);
     }
+    print_groups(&out, by, format);
+    Ok(())
+}
+
+/// Prints the groups as a table, CSV or Markdown.
+fn print_groups(out: &[Value], by: &[String], format: Format) {
     let mut header: Vec<&str> = by.iter().map(String::as_str).collect();
     header.extend([
         "n",
@@ -287,7 +293,6 @@ pub fn run_data(
         .map(|o| header.iter().map(|h| cell(o.get(*h))).collect())
         .collect();
     print_rows(format, &header, &rows);
-    Ok(())
 }
 
 /// The fitted fields of one group.

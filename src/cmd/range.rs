@@ -159,6 +159,9 @@ pub fn run(args: RangeArgs) -> CmdResult {
         if let Some(f) = &findings {
             v["audit"] = json!(f);
         }
+        if !data.notes.is_empty() {
+            v["notes"] = json!(data.notes);
+        }
         print_json(&v)?;
     } else {
         print_analysis(
@@ -166,6 +169,11 @@ pub fn run(args: RangeArgs) -> CmdResult {
             &analysis,
             args.format,
         );
+        if args.format == Format::Table {
+            for n in &data.notes {
+                println!("note: {n}");
+            }
+        }
         if let Some((kind, runs, ratios, r)) = &sn_part {
             if args.format == Format::Table {
                 println!();

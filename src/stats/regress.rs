@@ -193,19 +193,7 @@ pub fn fit_weighted(
     let n = y.len();
     let (names, mut columns, basis, x_range) = build(design, n, intercept)?;
     if let Some(w) = weights {
-        if w.len() != n {
-            return Err(StatsError::invalid(format!(
-                "{} weights for {n} observations",
-                w.len()
-            )));
-        }
-        if let Some(i) = w.iter().position(|v| !(v.hi > 0.0 && v.hi.is_finite())) {
-            return Err(StatsError::invalid(format!(
-                "weight {} of observation {} is not a positive number",
-                w[i].to_f64(),
-                i + 1
-            )));
-        }
+        check_weights(w, n)?;
     }
     if intercept && n > 0 && y.iter().all(|v| *v == y[0]) {
         return Err(StatsError::Constant(format!(
@@ -255,21 +243,7 @@ pub fn fit_weighted(
         }
         se.push(sigma_dd * ss.sqrt());
     }
-    // y is scaled by sqrt(w) here: the weighted mean is sum(sqrt(w) y sqrt(w)) / sum(w).
-    let sst = match (&sqrt_w, intercept) {
-        (Some(sw), true) => {
-            let sum_w = sw.iter().fold(Dd::ZERO, |a, &v| a + v * v);
-            let m = y.iter().zip(sw).fold(Dd::ZERO, |a, (&v, &s)| a + v * s) / sum_w;
-            y.iter()
-                .zip(sw)
-                .fold(Dd::ZERO, |a, (&v, &s)| a + (v - m * s).sqr())
-        }
-        (None, true) => {
-            let m = mean_dd(y);
-            y.iter().fold(Dd::ZERO, |s, &v| s + (v - m).sqr())
-        }
-        (_, false) => y.iter().fold(Dd::ZERO, |s, &v| s + v.sqr()),
-    };
+    let sst = total_ss(y, sqrt_w.as_deref(), intercept);
     let ssr = sst - sse;
     let r2 = (ssr / sst).to_f64();
     let model_df = p - usize::from(intercept);
@@ -335,6 +309,43 @@ pub fn fit_weighted(
         ls,
         x_range,
     })
+}
+
+/// Every weight positive and finite, one per observation.
+fn check_weights(w: &[Dd], n: usize) -> Result<(), StatsError> {
+    if w.len() != n {
+        return Err(StatsError::invalid(format!(
+            "{} weights for {n} observations",
+            w.len()
+        )));
+    }
+    if let Some(i) = w.iter().position(|v| !(v.hi > 0.0 && v.hi.is_finite())) {
+        return Err(StatsError::invalid(format!(
+            "weight {} of observation {} is not a positive number",
+            w[i].to_f64(),
+            i + 1
+        )));
+    }
+    Ok(())
+}
+
+/// The total sum of squares (about the weighted mean with an intercept, uncentred without);
+/// `y` is already scaled by sqrt(w), so the weighted mean is sum(sqrt(w) y sqrt(w)) / sum(w).
+fn total_ss(y: &[Dd], sqrt_w: Option<&[Dd]>, intercept: bool) -> Dd {
+    match (sqrt_w, intercept) {
+        (Some(sw), true) => {
+            let sum_w = sw.iter().fold(Dd::ZERO, |a, &v| a + v * v);
+            let m = y.iter().zip(sw).fold(Dd::ZERO, |a, (&v, &s)| a + v * s) / sum_w;
+            y.iter()
+                .zip(sw)
+                .fold(Dd::ZERO, |a, (&v, &s)| a + (v - m * s).sqr())
+        }
+        (None, true) => {
+            let m = mean_dd(y);
+            y.iter().fold(Dd::ZERO, |s, &v| s + (v - m).sqr())
+        }
+        (_, false) => y.iter().fold(Dd::ZERO, |s, &v| s + v.sqr()),
+    }
 }
 
 type Built = (Vec<String>, Vec<Vec<Dd>>, Basis, Option<(f64, f64)>);
