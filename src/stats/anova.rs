@@ -658,6 +658,11 @@ pub fn analyse(
 ) -> Result<AnovaTable, StatsError> {
     let terms = build_terms(factors, &options.interactions)?;
     let cells = cells(factors, y)?;
+    if cells.sst == 0.0 {
+        return Err(StatsError::Constant(
+            "the response is constant (every observation has the same value): there is no variation to analyse".into(),
+        ));
+    }
     let mut active: Vec<usize> = (0..terms.len()).collect();
     let mut pooling = pool_named(&terms, factors, &cells, &mut active, options)?;
     let mut fitted = fit_terms(&active, &terms, factors, &cells, options.ss_type)?;
@@ -1076,6 +1081,36 @@ mod tests {
             seq.row("velocity").unwrap().ss,
             part.row("velocity").unwrap().ss
         ));
+    }
+
+    #[test]
+    fn constant_response_is_refused() {
+        let (f, _) = table6();
+        let e = analyse(&f, &[7.0; 9], &AnovaOptions::default()).unwrap_err();
+        assert!(matches!(e, StatsError::Constant(_)), "{e}");
+    }
+
+    #[test]
+    fn type_ii_adjusts_a_main_effect_for_the_other_but_not_for_their_interaction() {
+        // Balanced 2 x 2 with replicates: every type gives the classical SS. Cells (a1b1, a1b2,
+        // a2b1, a2b2) = (1, 3), (2, 4), (5, 7), (10, 12): cell means 2, 3, 6, 11, grand 5.5;
+        // SS(a): level means 2.5 and 8.5, 4 obs each: 4 (3^2 + 3^2) = 72; SS(b): level means 4
+        // and 7: 4 (1.5^2 + 1.5^2) = 18; SS(a:b) = 2 sum (cell - row - col + grand)^2
+        // = 2 * 4 * 1^2 = 8.
+        let a = FactorColumn::from_labels("a", ["1", "1", "1", "1", "2", "2", "2", "2"]);
+        let b = FactorColumn::from_labels("b", ["1", "1", "2", "2", "1", "1", "2", "2"]);
+        let y = [1.0, 3.0, 2.0, 4.0, 5.0, 7.0, 10.0, 12.0];
+        for ss_type in [SsType::Sequential, SsType::Hierarchical, SsType::Partial] {
+            let opts = AnovaOptions {
+                interactions: vec![vec!["a".into(), "b".into()]],
+                ss_type,
+                ..Default::default()
+            };
+            let t = analyse(&[a.clone(), b.clone()], &y, &opts).unwrap();
+            assert!(close(t.row("a").unwrap().ss, 72.0), "{ss_type:?}");
+            assert!(close(t.row("b").unwrap().ss, 18.0), "{ss_type:?}");
+            assert!(close(t.row("a:b").unwrap().ss, 8.0), "{ss_type:?}");
+        }
     }
 
     #[test]
