@@ -231,13 +231,14 @@ fn construct(c: &ConstructArgs) -> Result<OrthogonalArray, CliError> {
                 )));
             }
             let n = runs.trailing_zeros() as usize;
-            let max = (runs - 1) / 3;
-            let four = c.four_level.unwrap_or(if n == 5 { 9 } else { max });
-            FourLevelGrouping {
-                n,
-                four_level: four,
+            match c.four_level {
+                Some(four) => FourLevelGrouping {
+                    n,
+                    four_level: four,
+                }
+                .build(),
+                None => FourLevelGrouping::largest(n),
             }
-            .build()
         }
         Family::DifferenceScheme => {
             let runs = need(c.runs, "--runs N (18, 36, 50 or 54)", "difference-scheme")?;

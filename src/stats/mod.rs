@@ -34,6 +34,7 @@ pub mod anova_run;
 pub mod audit;
 pub mod balance;
 pub mod binomial;
+pub mod charge;
 pub mod comparisons;
 pub mod dd;
 pub mod decimal;

@@ -8,9 +8,7 @@ use super::spec::{ModelRole, ResponseSource};
 use super::{Study, StudyError};
 use crate::data::outcome::read_outcome;
 use crate::data::{binary, join};
-use crate::model::{
-    self, Material, ModelParams, Nose, Prepared, Projectile, ProjectileSpec, Target,
-};
+use crate::model::{self, ModelParams, Prepared};
 use crate::progress::Progress;
 use crate::table::Table;
 use rayon::prelude::*;
@@ -32,6 +30,25 @@ pub struct Observations {
     pub unit: String,
     /// Where the values came from, in words.
     pub source: String,
+    /// For a measured column: the values as the statistics engine reads a factorial file
+    /// (exact decimals centred on the first one), in file order, so the study's analysis is bit
+    /// for bit that of `ricochet anova` / `ricochet range` on the same file.
+    pub exact: Option<ExactResponses>,
+}
+
+/// A measured column read exactly: the reference subtracted and every matched row, in file
+/// order, as (run index, centred value).
+#[derive(Debug, Clone)]
+pub struct ExactResponses {
+    /// The reference (the column's first value).
+    pub offset: crate::stats::decimal::Offset,
+    /// (run, value - reference) of every matched row, in file order.
+    pub rows: Vec<(usize, f64)>,
+}
+
+/// A name or unit the study gives, else the source's default.
+fn or_default(given: &Option<String>, default: &str) -> String {
+    given.clone().unwrap_or_else(|| default.to_string())
 }
 
 /// Collects the responses of every run of `plan`.
@@ -89,13 +106,11 @@ pub(crate) fn prepare(
     let me = |e: model::ModelError| {
         StudyError::model_at(format!("{nose}/{material}/{diameter_mm} mm"))(e)
     };
-    let spec = ProjectileSpec {
-        material: Material::from_name(material).map_err(me)?,
-        diameter_m: diameter_mm / 1000.0,
-        ..ProjectileSpec::paper(Nose::from_name(nose).map_err(me)?)
+    let condition = model::Condition {
+        diameter_mm: Some(diameter_mm),
+        ..model::Condition::new(nose, material, f64::NAN)
     };
-    let p = Projectile::new(&spec).map_err(me)?;
-    Prepared::new(&p, &Target::c40(), params).map_err(me)
+    condition.prepare(params).map_err(me)
 }
 
 fn run_inputs(study: &Study, plan: &Plan, r: usize) -> ModelInputs {
@@ -180,14 +195,12 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
     }
     let r = &study.spec.response;
     Ok(Observations {
+        exact: None,
         per_run,
         notes,
         warnings,
-        name: r
-            .name
-            .clone()
-            .unwrap_or_else(|| "critical_obliquity_deg".into()),
-        unit: r.unit.clone().unwrap_or_else(|| "deg".into()),
+        name: or_default(&r.name, "critical_obliquity_deg"),
+        unit: or_default(&r.unit, "deg"),
         source: format!(
             "the penetration model (critical ricochet obliquity, {} parameter set, C40 target)",
             if study.spec.model.params.is_some() {
@@ -270,17 +283,7 @@ fn match_rows(
         }
     }
     let joined = join::join(&design, &levels, values).map_err(StudyError::from)?;
-    let warn = match study.spec.response.unmatched.as_deref() {
-        None | Some("error") => false,
-        Some("warn") => true,
-        Some(o) => {
-            return Err(study.invalid(
-                "response.unmatched",
-                &format!("\"{o}\""),
-                format!("'{o}' is not `error` or `warn`"),
-            ))
-        }
-    };
+    let warn = study.spec.response.unmatched == super::spec::Unmatched::Warn;
     for u in &joined.unmatched {
         let msg = format!(
             "{}: line {}: {}",
@@ -326,24 +329,33 @@ fn from_column(study: &Study, plan: &Plan) -> Result<Observations, StudyError> {
     })?;
     let (path, t) = data_file(study)?;
     require_column(study, &path, &t, col, "response.column")?;
-    let nums = t.numbers(col).map_err(StudyError::from)?;
-    let mut values = Vec::with_capacity(nums.len());
-    for (row, v) in nums.into_iter().enumerate() {
-        match v {
-            Some(x) if x.is_finite() => values.push(x),
-            _ => {
-                return Err(StudyError::Data(format!(
-                    "{}: line {}: column '{col}' is empty or not a number",
-                    path.display(),
-                    t.line(row)
-                )))
-            }
-        }
-    }
+    // The one factorial reader's cell rule (stats::factorial): exact decimals, each bad cell
+    // named by line and column.
+    let decimals = crate::stats::factorial::decimal_column(&t, col)?;
+    let offset = decimals
+        .first()
+        .map(|&d| crate::stats::decimal::Offset::at(d))
+        .unwrap_or_default();
+    let values: Vec<f64> = decimals.iter().map(|d| d.to_f64()).collect();
+    let centred: Vec<f64> = decimals.iter().map(|&d| offset.centre_fixed(d)).collect();
     let all: Vec<usize> = (0..t.height()).collect();
     let mut left_out = Vec::new();
     let rows = match_rows(study, plan, &path, &t, &all, &values, &mut left_out)?;
+    let mut exact_rows: Vec<(usize, usize)> = rows
+        .iter()
+        .enumerate()
+        .flat_map(|(run, shots)| shots.iter().map(move |&i| (i, run)))
+        .collect();
+    exact_rows.sort_unstable();
+    let exact = ExactResponses {
+        offset,
+        rows: exact_rows
+            .into_iter()
+            .map(|(i, run)| (run, centred[i]))
+            .collect(),
+    };
     Ok(Observations {
+        exact: Some(exact),
         per_run: rows
             .iter()
             .map(|s| s.iter().map(|&i| values[i]).collect())
@@ -438,14 +450,12 @@ fn from_outcomes(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
         }
     }
     Ok(Observations {
+        exact: None,
         per_run,
         notes,
         warnings: left_out,
-        name: r
-            .name
-            .clone()
-            .unwrap_or_else(|| "critical_obliquity_deg".into()),
-        unit: r.unit.clone().unwrap_or_else(|| "deg".into()),
+        name: or_default(&r.name, "critical_obliquity_deg"),
+        unit: or_default(&r.unit, "deg"),
         source: format!(
             "shot outcomes in {} ({link:?} fit of P(ricochet) against '{ob}', 50 % point)",
             path.display()
@@ -489,6 +499,7 @@ fn from_velocity(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
         .collect();
     let rows = match_rows(study, plan, &path, &t, &keep, &v, &mut left_out)?;
     Ok(Observations {
+        exact: None,
         per_run: rows
             .iter()
             .map(|s| s.iter().map(|&i| v[i]).collect())
@@ -498,11 +509,8 @@ fn from_velocity(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
             .map(|s| vec![format!("{} shot(s)", s.len())])
             .collect(),
         warnings: left_out,
-        name: r
-            .name
-            .clone()
-            .unwrap_or_else(|| "impact_velocity_m_s".into()),
-        unit: r.unit.clone().unwrap_or_else(|| "m/s".into()),
+        name: or_default(&r.name, "impact_velocity_m_s"),
+        unit: or_default(&r.unit, "m/s"),
         source: format!(
             "foil-screen timings in {} (velocity at the target face, data-stage checks applied)",
             path.display()
