@@ -202,6 +202,13 @@ fn estimate_matches_statsmodels_and_other_noses_are_left_out() {
 #[test]
 fn bad_input_exits_2_with_a_message() {
     let cases: Vec<Vec<String>> = vec![
+        // The data stage's cloglog link has no symmetric curve for the sequential designs.
+        vec![
+            "--history".into(),
+            data("history_empty.csv").display().to_string(),
+            "--link".into(),
+            "cloglog".into(),
+        ],
         vec![
             "--history".into(),
             data("missing.csv").display().to_string(),

@@ -51,8 +51,15 @@ pub struct CriticalAngleArgs {
 
 /// Runs `critical-angle`.
 pub fn run(args: CriticalAngleArgs) -> CmdResult {
-    if args.data.is_some() {
-        return super::critical_angle_data::run(&args);
+    if let Some(path) = &args.data {
+        return super::critical_angle_data::run(
+            path,
+            &args.by,
+            &args.covariate,
+            &args.at,
+            args.link,
+            args.format,
+        );
     }
     let v = args.velocity_m_s.ok_or_else(|| {
         CliError::input("--velocity-m-s is required (or --data for measured shots)")

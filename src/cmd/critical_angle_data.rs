@@ -69,18 +69,22 @@ fn group_label(by: &[String], key: &GroupKey) -> String {
 /// Confidence level of the reported intervals.
 const LEVEL: f64 = 0.95;
 
-/// Runs the data source of `critical-angle` with the shared verb's arguments.
-pub fn run(args: &super::critical_angle::CriticalAngleArgs) -> CmdResult {
-    let path = args
-        .data
-        .as_deref()
-        .ok_or_else(|| CliError::input("--data SHOTS.csv is required for the data source"))?;
-    let at = binomial::parse_at(&args.at, &args.covariate).map_err(CliError::input)?;
+/// Runs the data source of `critical-angle`: the shots file, its groups, the covariates and
+/// the points to give the critical angle at, as the verb's flags give them.
+pub fn run(
+    path: &Path,
+    by: &[String],
+    covariates: &[String],
+    at: &[String],
+    link: Link,
+    format: Format,
+) -> CmdResult {
+    let at = binomial::parse_at(at, covariates).map_err(CliError::input)?;
     let cov = Covariates {
-        names: args.covariate.clone(),
+        names: covariates.to_vec(),
         at,
     };
-    run_data(path, &args.by, args.link, &cov, args.format)
+    run_data(path, by, link, &cov, format)
 }
 
 /// Covariates of the binary fit and the settings to give the critical angle at.

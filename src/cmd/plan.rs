@@ -317,7 +317,7 @@ fn request<'a>(
             target_half_width: a.target_half_width_deg,
             level: 0.95,
             max_shots: a.max_shots,
-            link: a.link,
+            link: crate::plan::symmetric_link(a.link).map_err(plan_err)?,
             interval: a.interval,
         },
     })
@@ -538,7 +538,7 @@ fn compare_options(
             target_half_width: a.target_half_width_deg,
             level: 0.95,
             max_shots: a.max_shots,
-            link: a.link,
+            link: crate::plan::symmetric_link(a.link).map_err(plan_err)?,
             interval: IntervalMethod::Bayes,
         },
     };

@@ -61,6 +61,18 @@ pub mod threepod;
 use crate::data::binary::{self, Link, Separation};
 use serde::Serialize;
 
+/// The links the sequential designs support: logit and probit. Their posterior and their
+/// up-and-down rules use the symmetry `1 - F(z) = F(-z)`, which the complementary log-log link
+/// (a fit option of the data stage) does not have, so it is refused here by name.
+pub fn symmetric_link(link: Link) -> Result<Link, PlanError> {
+    match link {
+        Link::Logit | Link::Probit => Ok(link),
+        Link::Cloglog => Err(PlanError::Spec(
+            "--link cloglog: the sequential designs support logit and probit only (their posterior uses the symmetry 1 - F(z) = F(-z), which cloglog lacks)".into(),
+        )),
+    }
+}
+
 /// Errors of the planning stage.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {

@@ -139,7 +139,9 @@ fn exact_terms(link: Link, z: f64) -> [f64; 3] {
                 -LOGISTIC_K * LOGISTIC_K * f * one_minus,
             ]
         }
-        Link::Probit => {
+        // Cloglog never reaches the posterior (plan::symmetric_link refuses it at the
+        // front-ends); it is given probit's curve rather than a panic.
+        Link::Probit | Link::Cloglog => {
             let ln_pdf = -0.5 * z * z - 0.5 * (2.0 * std::f64::consts::PI).ln();
             let (ln_cdf, mills) = if z > -30.0 {
                 let cdf = 0.5 * erfc(-z / std::f64::consts::SQRT_2);
@@ -209,7 +211,7 @@ fn table(link: Link) -> &'static Table {
     static PROBIT: OnceLock<Table> = OnceLock::new();
     match link {
         Link::Logit => LOGIT.get_or_init(|| Table::build(Link::Logit)),
-        Link::Probit => PROBIT.get_or_init(|| Table::build(Link::Probit)),
+        Link::Probit | Link::Cloglog => PROBIT.get_or_init(|| Table::build(Link::Probit)),
     }
 }
 
@@ -222,7 +224,7 @@ pub fn unit_information(link: Link, z: f64) -> f64 {
             let f = 1.0 / (1.0 + e);
             LOGISTIC_K * LOGISTIC_K * f * (1.0 - f)
         }
-        Link::Probit => super::dopt::weight(z),
+        Link::Probit | Link::Cloglog => super::dopt::weight(z),
     }
 }
 
@@ -693,7 +695,7 @@ fn cdf_table(link: Link) -> &'static CdfTable {
     static PROBIT: OnceLock<CdfTable> = OnceLock::new();
     match link {
         Link::Logit => LOGIT.get_or_init(|| CdfTable::build(Link::Logit)),
-        Link::Probit => PROBIT.get_or_init(|| CdfTable::build(Link::Probit)),
+        Link::Probit | Link::Cloglog => PROBIT.get_or_init(|| CdfTable::build(Link::Probit)),
     }
 }
 
