@@ -11,7 +11,7 @@
 //! 7. [`study`] joins the stages for one study file: design, responses, analysis, report;
 //! 8. [`cmd`] is the thin command-line layer over all of them.
 //!
-//! Beside the stages: [`table`] reads CSV and Parquet with line numbers, [`format`] holds the
+//! Beside the stages: [`table`] reads CSV and Parquet with line numbers, [`mod@format`] holds the
 //! output primitives (CSV quoting, escaping, numbers for reading), [`io`] writes files atomically,
 //! [`error`] tells input errors from internal failures by type, [`progress`] draws progress bars.
 //!

@@ -168,7 +168,7 @@ pub struct Validation {
     pub physics_holdout_within_2_deg: usize,
     /// Probability content of the intervals.
     pub level: f64,
-    /// "the parameter set's" or "default (the set has no [discrepancy])".
+    /// "the parameter set's" or "default (the set has no `[discrepancy]`)".
     pub priors: String,
     /// Parameter set name.
     pub params: String,

@@ -50,7 +50,7 @@ pub(crate) fn jacobsthal(f: &GaloisField) -> Matrix {
         .collect()
 }
 
-/// The orders N <= `limit` that [`method_for`] reaches.
+/// The orders N <= `limit` that the Hadamard constructions here reach.
 pub fn supported_orders(limit: usize) -> Vec<usize> {
     (2..=limit).filter(|&n| method_for(n).is_some()).collect()
 }
