@@ -58,7 +58,16 @@ impl Outcome {
 
     /// Reads a word in any accepted spelling; `None` when it is no outcome.
     pub fn parse(text: &str) -> Option<Outcome> {
-        let word = text.trim().to_ascii_lowercase().replace(['_', ' '], "-");
+        let trimmed = text.trim();
+        // The common case, a canonical word in any case, without allocating (a log may hold
+        // ten million of them).
+        if let Some(o) = OUTCOMES
+            .into_iter()
+            .find(|o| trimmed.eq_ignore_ascii_case(o.as_str()))
+        {
+            return Some(o);
+        }
+        let word = trimmed.to_ascii_lowercase().replace(['_', ' '], "-");
         Some(match word.as_str() {
             "ricochet" => Outcome::Ricochet,
             "penetrate" => Outcome::Penetrate,
