@@ -127,25 +127,15 @@ pub(super) fn read_factorial(
 }
 
 /// Formats a number for tables: up to 10 significant digits, exponent form when very large or
-/// small.
+/// small ([`crate::format::number`]); "-" for a missing (NaN) value.
 pub(super) fn fmt_num(x: f64) -> String {
     if x.is_nan() {
         return "-".into();
     }
-    if x == 0.0 {
-        return "0".into();
+    if x.is_infinite() {
+        return x.to_string();
     }
-    let a = x.abs();
-    if !(1e-4..1e10).contains(&a) {
-        return format!("{x:.6e}");
-    }
-    let digits = (10 - 1 - a.log10().floor() as i32).max(0) as usize;
-    let s = format!("{x:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
+    crate::format::number(x, crate::format::Precision::Significant(10))
 }
 
 /// Formats an optional number ("-" for none).
