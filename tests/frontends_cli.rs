@@ -45,6 +45,19 @@ fn shots_file(dir: &Path) -> std::path::PathBuf {
     write(dir, "shots.csv", &text)
 }
 
+/// Runs a study into `out` and returns its results.json.
+fn run_study(study: &Path, out: &Path) -> Value {
+    let o = run(&[
+        "run",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap()
+}
+
 fn json(args: &[&str]) -> Value {
     let o = run(args);
     assert!(
@@ -115,16 +128,7 @@ fn one_shot_file_gives_the_same_outcome_in_every_command() {
         ),
     );
     let out = dir.path().join("report");
-    let o = run(&[
-        "run",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let results: Value =
-        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    let results = run_study(&study, &out);
     let runs = results["design"]["rows"].as_array().unwrap();
     assert_eq!(runs.len(), SPELLINGS.len());
 
@@ -256,16 +260,7 @@ fn a_study_reads_a_log_with_the_settings_of_velocity() {
         "[study]\ntitle = \"mapped\"\n\n[design]\narray = \"full\"\n\n[[factor]]\nname = \"charge_g\"\ncolumn = \"Charge (g)\"\nlevels = [60, 80]\n\n[response]\nsource = \"velocity\"\ndata = \"log.csv\"\nunmatched = \"warn\"\n\n[response.log]\nmap = \"map.toml\"\nv_max_m_s = 2000\ntimer_resolution_us = 0.5\n",
     );
     let out = dir.path().join("report");
-    let o = run(&[
-        "run",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let results: Value =
-        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    let results = run_study(&study, &out);
     for (run_index, charge) in [(0, 60.0), (1, 80.0)] {
         let got: Vec<f64> = results["design"]["rows"][run_index]["responses"]
             .as_array()
@@ -336,16 +331,7 @@ fn anova_and_a_study_over_one_file_give_the_same_bits() {
         "[study]\ntitle = \"messy\"\n\n[design]\narray = \"full\"\ninteractions = [[\"a\", \"b\"]]\n\n[[factor]]\nname = \"a\"\nlevels = [\"lo\", \"hi\"]\n\n[[factor]]\nname = \"b\"\nlevels = [\"x\", \"y\", \"z\"]\n\n[response]\nsource = \"column\"\ndata = \"messy.csv\"\ncolumn = \"y\"\n",
     );
     let out = dir.path().join("report");
-    let o = run(&[
-        "run",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let results: Value =
-        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    let results = run_study(&study, &out);
     let study_rows = results["anova"][0]["rows"].as_array().unwrap();
     let cli_rows = cli["table"]["rows"]
         .as_array()

@@ -76,13 +76,11 @@ fn setting_err(e: SettingError) -> CliError {
 pub fn load_and_process(a: &LogArgs) -> Result<(ShotLog, Processed), CliError> {
     let map = a.settings.column_map(Path::new("")).map_err(data_err)?;
     // The settings are checked before the log is read, so a bad flag costs no reading.
-    a.settings.options(None).map_err(setting_err)?;
+    let mut options = a.settings.options().map_err(setting_err)?;
     let log = read_log(&a.log, &map).map_err(data_err)?;
-    let levels = match &a.design {
-        Some(path) => Some(design_levels_for_log(path, &a.factors, &log).map_err(data_err)?),
-        None => None,
-    };
-    let options = a.settings.options(levels).map_err(setting_err)?;
+    if let Some(path) = &a.design {
+        options.levels = Some(design_levels_for_log(path, &a.factors, &log).map_err(data_err)?);
+    }
     let processed = process(&log, &options);
     for warning in log_outcome_warnings(&log) {
         eprintln!("warning: {warning}");

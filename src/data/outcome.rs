@@ -170,19 +170,12 @@ impl OutcomeCell {
     }
 }
 
-/// The outcome of every row of a shot log (`Empty` everywhere when it has no `outcome` column).
-pub fn log_outcomes(log: &super::schema::ShotLog) -> Vec<OutcomeCell> {
-    (0..log.height())
-        .map(|row| read_outcome(log.text_at("outcome", row)))
-        .collect()
-}
-
 /// The warnings for the unknown outcome words of a shot log, one per row, naming file and line.
 pub fn log_outcome_warnings(log: &super::schema::ShotLog) -> Vec<String> {
-    log_outcomes(log)
-        .iter()
-        .enumerate()
-        .filter_map(|(row, cell)| cell.warning(&log.path, log.lines[row]))
+    (0..log.height())
+        .filter_map(|row| {
+            read_outcome(log.text_at("outcome", row)).warning(&log.path, log.lines[row])
+        })
         .collect()
 }
 

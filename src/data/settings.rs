@@ -9,7 +9,6 @@
 //! the checks ([`super::process`]).
 
 use super::checks::CheckOptions;
-use super::join::DesignLevels;
 use super::process::{DragChoice, VelocityOptions};
 use super::schema::ColumnMap;
 use super::velocity::Instrument;
@@ -101,8 +100,9 @@ fn positive(name: &'static str, v: f64) -> Result<f64, SettingError> {
 }
 
 impl LogSettings {
-    /// Checks every setting and builds the pipeline's options (with a design's levels, if any).
-    pub fn options(&self, levels: Option<DesignLevels>) -> Result<VelocityOptions, SettingError> {
+    /// Checks every setting and builds the pipeline's options (no design levels: a caller with
+    /// a design sets `levels`).
+    pub fn options(&self) -> Result<VelocityOptions, SettingError> {
         if !(self.v_min_m_s.is_finite()
             && self.v_max_m_s.is_finite()
             && self.v_min_m_s < self.v_max_m_s)
@@ -145,7 +145,7 @@ impl LogSettings {
                 mass_tol_pct: positive("mass_tol_pct", self.mass_tol_pct)?,
                 min_lot_size: self.min_lot_size.max(2),
             },
-            levels,
+            levels: None,
         })
     }
 
@@ -164,7 +164,7 @@ mod tests {
 
     #[test]
     fn defaults_are_the_pipelines_defaults() {
-        let o = LogSettings::default().options(None).unwrap();
+        let o = LogSettings::default().options().unwrap();
         let d = VelocityOptions::default();
         assert_eq!(o.instrument, d.instrument);
         assert_eq!(o.checks, d.checks);
@@ -195,17 +195,17 @@ mod tests {
             v_max_m_s: 400.0,
             ..LogSettings::default()
         };
-        assert_eq!(s.options(None).unwrap_err().name, "v_min_m_s");
+        assert_eq!(s.options().unwrap_err().name, "v_min_m_s");
         let s = LogSettings {
             drag: DragChoice::Cd,
             ..LogSettings::default()
         };
-        assert_eq!(s.options(None).unwrap_err().name, "drag");
+        assert_eq!(s.options().unwrap_err().name, "drag");
         let s = LogSettings {
             mass_tol_pct: -1.0,
             ..LogSettings::default()
         };
-        assert_eq!(s.options(None).unwrap_err().name, "mass_tol_pct");
+        assert_eq!(s.options().unwrap_err().name, "mass_tol_pct");
         let e: Result<LogSettings, _> = toml::from_str("v_minimum = 3");
         assert!(e.is_err());
     }

@@ -469,7 +469,7 @@ fn from_velocity(study: &Study, plan: &Plan) -> Result<Observations, StudyError>
     let r = &study.spec.response;
     let settings = r.log.clone().unwrap_or_default();
     // The same settings as `ricochet velocity`'s flags, checked before any reading.
-    let options = settings.options(None).map_err(|e| {
+    let options = settings.options().map_err(|e| {
         study.invalid(
             &format!("response.log.{}", e.name),
             &e.value,
