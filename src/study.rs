@@ -13,6 +13,7 @@
 mod analysis;
 mod check;
 mod extras;
+mod ranking;
 mod resolve;
 mod responses;
 pub mod spec;

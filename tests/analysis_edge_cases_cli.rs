@@ -246,7 +246,7 @@ fn saturated_study_says_no_test_was_possible_and_draws_the_half_normal_plot() {
     let title = v["anova"][0]["title"].as_str().unwrap();
     assert!(!title.contains("replicates"), "{title}");
     assert!(title.contains("saturated"), "{title}");
-    let ranking = v["ranking"].as_str().unwrap();
+    let ranking = v["headline"].as_str().unwrap();
     assert!(!ranking.contains("No factor is significant"), "{ranking}");
     assert!(ranking.contains("No F test was possible"), "{ranking}");
     assert!(v["figures"]["half_normal"]["margin_of_error"].is_number());
@@ -323,9 +323,9 @@ fn a_significant_interaction_is_named_in_the_ranking() {
     let v = run_study(tmp.path(), &l8_study(""));
     let p = anova_p(&v["anova"][0], "A:B").expect("A:B has a p-value");
     assert!(p < 0.05, "{p}");
-    let ranking = v["ranking"].as_str().unwrap();
+    let ranking = v["headline"].as_str().unwrap();
     let sig = ranking
-        .split("Significant at the 5 % level:")
+        .split("Significant interaction at the 5 % level:")
         .nth(1)
         .unwrap();
     assert!(sig.contains("A:B"), "{ranking}");
@@ -343,7 +343,7 @@ fn pooling_a_significant_term_is_warned() {
         "{warnings}"
     );
     // The ranking sentence says it too, beside its verdict on the pooled tests.
-    let ranking = v["ranking"].as_str().unwrap();
+    let ranking = v["headline"].as_str().unwrap();
     assert!(
         ranking.contains(
             "Pooled into the error but significant on its own against the unpooled error: A (p = "
@@ -356,7 +356,7 @@ fn pooling_a_significant_term_is_warned() {
     let v = run_study(tmp.path(), &l8_study("pool = [\"D\"]\n"));
     assert!(anova_p(&v["anova"][0], "D").unwrap() >= 0.05);
     assert!(!v["warnings"].to_string().contains("itself significant"));
-    assert!(!v["ranking"]
+    assert!(!v["headline"]
         .as_str()
         .unwrap()
         .contains("Pooled into the error"));

@@ -358,3 +358,91 @@ fn anova_and_a_study_over_one_file_give_the_same_bits() {
     // a, b, a:b, Error, Total.
     assert!(compared >= 4, "{study_rows:?}");
 }
+
+#[test]
+fn range_anova_and_a_study_give_the_same_least_squares_means_on_unbalanced_data() {
+    // Additive cell means mu + a_i + b_j with mu = 100, a = (0, 10), b = (0, 4): 100, 104, 110,
+    // 114; counts 3, 1, 1, 3 (unbalanced), the triples spread -1, 0, +1 about their cell mean.
+    // The main-effects model fits the cell means exactly, so the least-squares means are, by
+    // hand: a1 = 100 + 0 + 2 = 102, a2 = 112 (range 10); b1 = 100 + 5 + 0 = 105, b2 = 109
+    // (range 4). The raw means are a1 = (300 + 104)/4 = 101, a2 = (110 + 342)/4 = 113 (range
+    // 12) and b1 = (300 + 110)/4 = 102.5, b2 = (104 + 342)/4 = 111.5 (range 9): B's effect is
+    // more than doubled by the imbalance.
+    let dir = tempfile::tempdir().unwrap();
+    let text = "a,b,y\na1,b1,99\na1,b1,100\na1,b1,101\na1,b2,104\na2,b1,110\na2,b2,113\na2,b2,114\na2,b2,115\n";
+    let data = write(dir.path(), "unbalanced.csv", text);
+    let d = data.to_str().unwrap();
+    let range = json(&[
+        "range",
+        d,
+        "--response",
+        "y",
+        "--factors",
+        "a,b",
+        "--format",
+        "json",
+    ]);
+    let factor = |name: &str| {
+        range["factors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["factor"] == name)
+            .unwrap()
+            .clone()
+    };
+    let (a, b) = (factor("a"), factor("b"));
+    assert_eq!(a["basis"], "least-squares");
+    let means = |f: &Value| -> Vec<f64> { serde_json::from_value(f["means"].clone()).unwrap() };
+    let raw = |f: &Value| -> Vec<f64> { serde_json::from_value(f["raw_means"].clone()).unwrap() };
+    for (got, want) in means(&a)
+        .iter()
+        .chain(&means(&b))
+        .zip([102.0, 112.0, 105.0, 109.0])
+    {
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+    }
+    assert_eq!(raw(&a), [101.0, 113.0]);
+    assert_eq!(raw(&b), [102.5, 111.5]);
+    assert!((b["range_means"].as_f64().unwrap() - 4.0).abs() < 1e-12);
+    // `anova` on the same file prints the same least-squares means.
+    let anova = json(&[
+        "anova",
+        d,
+        "--response",
+        "y",
+        "--factors",
+        "a,b",
+        "--format",
+        "json",
+    ]);
+    for m in anova["lsmeans"].as_array().unwrap() {
+        let f = factor(m["factor"].as_str().unwrap());
+        let levels: Vec<String> = serde_json::from_value(f["levels"].clone()).unwrap();
+        let i = levels
+            .iter()
+            .position(|l| l == m["level"].as_str().unwrap())
+            .unwrap();
+        assert_eq!(
+            means(&f)[i].to_bits(),
+            m["mean"].as_f64().unwrap().to_bits(),
+            "{m}"
+        );
+    }
+    // And a study over the file ranks by them.
+    let study = write(
+        dir.path(),
+        "study.toml",
+        "[study]\ntitle = \"unbalanced\"\n\n[design]\narray = \"full\"\n\n[[factor]]\nname = \"a\"\nlevels = [\"a1\", \"a2\"]\n\n[[factor]]\nname = \"b\"\nlevels = [\"b1\", \"b2\"]\n\n[response]\nsource = \"column\"\ndata = \"unbalanced.csv\"\ncolumn = \"y\"\n",
+    );
+    let results = run_study(&study, &dir.path().join("report"));
+    let rb = results["range"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["factor"] == "b")
+        .unwrap()
+        .clone();
+    assert_eq!(rb["basis"], "least-squares");
+    assert_eq!(rb["means"], b["means"]);
+}

@@ -278,11 +278,16 @@ fn table6_report_holds_the_exact_anova_and_the_paper_check() {
         csv.contains("nose,2,172.66666666666666,"),
         "CSV keeps every digit: {csv}"
     );
-    assert!(
-        r["ranking"].as_str().unwrap().starts_with("nose"),
-        "{}",
-        r["ranking"]
-    );
+    // Nose and material are both significant (F 11.77 and 10.23 on 2 and 4 df) and their mean
+    // squares' ratio 1.15 is far below F(2,2; 0.95) = 19: the headline says they cannot be told
+    // apart; velocity (pooled) ranks after them.
+    let rk = r["ranking"].as_array().unwrap();
+    assert_eq!(rk[0]["factor"], "nose");
+    assert_eq!(rk[0]["tied_with"], serde_json::json!(["material"]));
+    assert_eq!(rk[2]["factor"], "velocity_m_s");
+    assert_eq!(rk[2]["significant"], false);
+    let headline = r["headline"].as_str().unwrap();
+    assert!(headline.contains("cannot be told apart"), "{headline}");
 }
 
 #[test]
@@ -311,6 +316,16 @@ fn table7_quadratic_matches_the_exact_fit() {
     assert!(close(num(&p["pi"][0]), 40.531582135034526, 1e-9));
     assert!(close(num(&p["pi"][1]), 52.80671780527544, 1e-9));
     assert!(dir.join("regression.svg").is_file());
+    // A curve-fit study leads with its curve: the quadratic, R^2 and the asked-for prediction
+    // with its interval (the figures above, at four significant digits).
+    let headline = r["headline"].as_str().unwrap();
+    for part in [
+        "Fitted curve (degree 2)",
+        "R^2 = 0.993",
+        "At velocity 800 m/s: 46.67 deg (95 % prediction interval 40.53 to 52.81 deg)",
+    ] {
+        assert!(headline.contains(part), "{part} not in: {headline}");
+    }
     // One 5-level factor in 5 runs is saturated: no F test, a half-normal plot instead.
     assert!(dir.join("half_normal.svg").is_file());
     assert!(r["warnings"]
@@ -356,7 +371,31 @@ fn example_timer_log_study_lists_every_record_it_leaves_out() {
             .count(),
         60
     );
-    assert!(r["ranking"].as_str().unwrap().starts_with("charge_g"));
+    // The headline is true to the tables: charge significant, nose not, and nose's
+    // least-squares means (the design is unbalanced after the checks) inside each other's
+    // intervals.
+    let rk = r["ranking"].as_array().unwrap();
+    assert_eq!(rk[0]["factor"], "charge_g");
+    assert_eq!(rk[0]["significant"], true);
+    assert_eq!(rk[1]["factor"], "nose");
+    assert_eq!(rk[1]["significant"], false);
+    let headline = r["headline"].as_str().unwrap();
+    assert!(headline.contains("Not significant: nose"), "{headline}");
+    assert!(!headline.contains("p = 0 "), "{headline}");
+    let nose = r["range"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["factor"] == "nose")
+        .unwrap();
+    assert_eq!(nose["basis"], "least-squares");
+    let m: Vec<f64> = serde_json::from_value(nose["means"].clone()).unwrap();
+    let lo: Vec<f64> = serde_json::from_value(nose["low"].clone()).unwrap();
+    let hi: Vec<f64> = serde_json::from_value(nose["high"].clone()).unwrap();
+    assert!(
+        m[0] > lo[1] && m[0] < hi[1] && m[1] > lo[0] && m[1] < hi[0],
+        "{m:?} {lo:?} {hi:?}"
+    );
 }
 
 #[test]

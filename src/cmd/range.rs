@@ -60,15 +60,27 @@ fn print_analysis(title: &str, r: &RangeAnalysis, format: Format) {
             fmt_num(r.grand_mean)
         );
     }
+    let least_squares = r
+        .factors
+        .iter()
+        .any(|f| f.basis == range::MeansBasis::LeastSquares);
+    if format == Format::Table && least_squares {
+        println!("means: {}", range::MeansBasis::LeastSquares.describe());
+    }
     let mut rows = Vec::new();
     for f in &r.factors {
         for (i, l) in f.levels.iter().enumerate() {
-            rows.push(vec![
+            let mut row = vec![
                 f.factor.clone(),
                 l.clone(),
                 f.counts[i].to_string(),
                 fmt_cell(format, f.sums[i]),
                 fmt_cell(format, f.means[i]),
+            ];
+            if least_squares {
+                row.push(fmt_cell(format, f.raw_means[i]));
+            }
+            row.extend([
                 if i == 0 {
                     fmt_cell(format, f.range_means)
                 } else {
@@ -90,23 +102,37 @@ fn print_analysis(title: &str, r: &RangeAnalysis, format: Format) {
                     String::new()
                 },
             ]);
+            rows.push(row);
         }
     }
-    print_grid(
-        format,
-        &[
-            "factor",
-            "level",
-            "n",
-            "sum",
-            "mean",
-            "range_means",
-            "range_sums",
-            "rank",
-            "best",
-        ],
-        &rows,
-    );
+    let mut header = vec!["factor", "level", "n", "sum", "mean"];
+    if least_squares {
+        header.push("raw_mean");
+    }
+    header.extend(["range_means", "range_sums", "rank", "best"]);
+    print_grid(format, &header, &rows);
+}
+
+/// The range analysis with the least-squares means of the main-effects model beside the raw
+/// ones (and in their place when the factors are not orthogonal in the data), as a study's range
+/// table has them, so `range` and `anova` agree on unbalanced data.
+fn with_marginal_means(
+    args: &RangeArgs,
+    data: &crate::stats::factorial::Factorial,
+    mut analysis: RangeAnalysis,
+) -> Result<RangeAnalysis, CliError> {
+    let orthogonal = range::factors_orthogonal(&data.factors);
+    let fit = match crate::stats::anova::analyse(&data.factors, &data.y, &Default::default()) {
+        Ok(t) => t,
+        // Orthogonal data need no model: the raw means are the least-squares means.
+        Err(_) if orthogonal => return Ok(analysis),
+        Err(e) => return Err(stats_err(&args.data, e)),
+    };
+    range::use_marginal_means(&mut analysis, &data.factors, &fit.model, 0.95, &|v| {
+        data.offset.restore(v)
+    })
+    .map_err(|e| stats_err(&args.data, e))?;
+    Ok(analysis)
 }
 
 /// Runs `range`.
@@ -117,9 +143,9 @@ pub fn run(args: RangeArgs) -> CmdResult {
     } else {
         Goal::Larger
     };
-    let analysis =
-        range::analyse_in_frame(&data.factors, &data.y, &data.offset, RangeOptions { goal })
-            .map_err(|e| stats_err(&args.data, e))?;
+    let raw = range::analyse_in_frame(&data.factors, &data.y, &data.offset, RangeOptions { goal })
+        .map_err(|e| stats_err(&args.data, e))?;
+    let analysis = with_marginal_means(&args, &data, raw.clone())?;
     let sn_part = match args.sn {
         None => None,
         Some(kind) => {
@@ -135,7 +161,8 @@ pub fn run(args: RangeArgs) -> CmdResult {
         }
     };
     let findings = match &args.published {
-        Some(p) => Some(audit_and_print(&analysis, p, args.format, false)?),
+        // Published figures are raw level sums and means (the classical K/R table).
+        Some(p) => Some(audit_and_print(&raw, p, args.format, false)?),
         None => None,
     };
     if args.format == Format::Json {

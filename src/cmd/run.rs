@@ -71,6 +71,7 @@ pub(crate) fn summary(
             "study": rep.run.study,
             "report_dir": dir.display().to_string(),
             "files": files,
+            "headline": rep.headline,
             "ranking": rep.ranking,
             "warnings": rep.warnings,
             "elapsed_s": total,
@@ -84,7 +85,7 @@ pub(crate) fn summary(
         rep.design.array,
         rep.response.name
     );
-    println!("ranking:  {}", rep.ranking);
+    println!("answer:   {}", rep.headline);
     if !rep.warnings.is_empty() {
         println!("warnings: {} (see the report)", rep.warnings.len());
     }

@@ -245,7 +245,7 @@ mod tests {
                     },
                 ],
             },
-            ranking: "nose matters most".into(),
+            headline: "nose matters most".into(),
             warnings: vec!["saturated".into()],
             figures: FigureData {
                 main_effects: Some(MainEffectsData {

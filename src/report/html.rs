@@ -69,7 +69,7 @@ impl Exporter for Html {
         ));
         o.push_str(&format!(
             "<p class=\"answer\">{}</p>\n",
-            escape(&rep.ranking)
+            escape(&rep.headline)
         ));
         if !rep.warnings.is_empty() {
             o.push_str("<h2>Warnings</h2>\n<div class=\"warn\"><ul>\n");

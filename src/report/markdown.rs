@@ -72,7 +72,7 @@ impl Exporter for Markdown {
             rep.response.source,
             rep.design.array,
             rep.design.chosen,
-            rep.ranking
+            rep.headline
         ));
         if !rep.warnings.is_empty() {
             o.push_str("## Warnings\n\n");

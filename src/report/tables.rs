@@ -10,6 +10,8 @@ pub enum ReportCell {
     Text(String),
     /// A number (formatted by the exporter).
     Num(f64),
+    /// A p-value: read as [`fmt_p`], kept whole in CSV.
+    P(f64),
     /// Nothing.
     Empty,
 }
@@ -20,6 +22,7 @@ impl ReportCell {
         match self {
             ReportCell::Text(s) => s.clone(),
             ReportCell::Num(v) => fmt_num(*v),
+            ReportCell::P(v) => fmt_p(*v),
             ReportCell::Empty => String::new(),
         }
     }
@@ -27,7 +30,7 @@ impl ReportCell {
     pub fn exact(&self) -> String {
         match self {
             ReportCell::Text(s) => s.clone(),
-            ReportCell::Num(v) => format!("{v}"),
+            ReportCell::Num(v) | ReportCell::P(v) => format!("{v}"),
             ReportCell::Empty => String::new(),
         }
     }
@@ -56,10 +59,19 @@ pub struct ReportTable {
     pub rows: Vec<Vec<ReportCell>>,
 }
 
-/// Formats a number for reading: integers as integers, else 4 decimals trimmed, tiny values in
-/// scientific notation.
+/// Formats a number for reading: four significant digits, trailing zeros trimmed, exponent
+/// form outside [1e-4, 1e10) (the report's one reading format; CSV and JSON keep every digit).
 pub fn fmt_num(v: f64) -> String {
-    crate::format::number(v, crate::format::Precision::Decimals(4))
+    crate::format::number(v, crate::format::Precision::Significant(4))
+}
+
+/// Formats a p-value for reading: four significant digits, or `< 0.0001` below 1e-4.
+pub fn fmt_p(p: f64) -> String {
+    if p.is_finite() && p < 1e-4 {
+        "< 0.0001".to_string()
+    } else {
+        fmt_num(p)
+    }
 }
 
 fn range_table(
@@ -68,36 +80,118 @@ fn range_table(
     rows: &[RangeRow],
     levels: &dyn Fn(&str) -> Vec<String>,
 ) -> ReportTable {
+    let least_squares = rows.iter().any(|r| r.basis == "least-squares");
+    let with_se = rows
+        .iter()
+        .any(|r| r.std_errors.iter().any(Option::is_some));
     let mut out = Vec::new();
     for r in rows {
         let names = levels(&r.factor);
         for (i, (k, m)) in r.sums.iter().zip(&r.means).enumerate() {
-            out.push(vec![
+            let mut row = vec![
                 text(&r.factor),
                 text(names.get(i).cloned().unwrap_or_else(|| (i + 1).to_string())),
                 ReportCell::Num(*k),
-                ReportCell::Num(*m),
-                ReportCell::Num(r.range_means),
-                ReportCell::Num(r.rank as f64),
-                text(&r.best_level),
+            ];
+            if least_squares {
+                row.push(opt(r.raw_means.get(i).copied()));
+            }
+            row.push(ReportCell::Num(*m));
+            if with_se {
+                let at = |v: &[Option<f64>]| opt(v.get(i).copied().flatten());
+                row.extend([at(&r.std_errors), at(&r.low), at(&r.high)]);
+            }
+            row.extend([
+                if i == 0 {
+                    ReportCell::Num(r.range_means)
+                } else {
+                    ReportCell::Empty
+                },
+                if i == 0 {
+                    ReportCell::Num(r.rank as f64)
+                } else {
+                    ReportCell::Empty
+                },
+                if names.get(i) == Some(&r.best_level) {
+                    text("best")
+                } else {
+                    ReportCell::Empty
+                },
             ]);
+            out.push(row);
         }
     }
+    let mut header: Vec<String> = vec!["factor".into(), "level".into(), "sum K".into()];
+    if least_squares {
+        header.extend(["raw mean".into(), "least-squares mean k".into()]);
+    } else {
+        header.push("mean k".into());
+    }
+    if with_se {
+        header.extend(["SE".into(), "low".into(), "high".into()]);
+    }
+    header.extend(["range R".into(), "rank by R".into(), "best".into()]);
+    let basis = if least_squares {
+        "k = least-squares (estimated marginal) mean of the fitted model: the factors are not orthogonal in the data, so raw means would mix in the other factors' effects"
+    } else {
+        "k = level mean; the factors are orthogonal in the data, so it is also the least-squares mean"
+    };
     ReportTable {
         id: id.into(),
-        title: title.into(),
+        title: format!(
+            "{title} (K = level sum, {basis}; R = range of k{})",
+            if with_se {
+                "; SE, low and high: standard error and confidence bounds of k"
+            } else {
+                ""
+            }
+        ),
+        header,
+        rows: out,
+    }
+}
+
+/// The ranking of the factors, as the headline states it.
+fn ranking_table(r: &Report) -> ReportTable {
+    ReportTable {
+        id: "ranking".into(),
+        title: format!("Ranking of the factors. {}", r.ranking_rule),
         header: [
-            "factor",
-            "level",
-            "sum K",
-            "mean k",
-            "range R",
             "rank",
+            "factor",
+            "F",
+            "p",
+            "contribution %",
+            "significant",
+            "cannot be told apart from",
             "best level",
         ]
         .map(String::from)
         .to_vec(),
-        rows: out,
+        rows: r
+            .ranking
+            .iter()
+            .map(|e| {
+                vec![
+                    ReportCell::Num(e.rank as f64),
+                    text(&e.factor),
+                    opt(e.f),
+                    e.p.filter(|x| x.is_finite())
+                        .map(ReportCell::P)
+                        .unwrap_or(ReportCell::Empty),
+                    opt(e.contribution_pct),
+                    text(if e.significant {
+                        "yes"
+                    } else if e.pooled {
+                        "no (pooled)"
+                    } else {
+                        "no"
+                    }),
+                    text(e.tied_with.join(", ")),
+                    text(&e.best_level),
+                ]
+            })
+            .collect(),
     }
 }
 
@@ -127,7 +221,9 @@ fn anova_table(id: String, a: &AnovaSection) -> ReportTable {
                     ReportCell::Num(r.ss),
                     opt(r.ms),
                     opt(r.f),
-                    opt(r.p),
+                    r.p.filter(|x| x.is_finite())
+                        .map(ReportCell::P)
+                        .unwrap_or(ReportCell::Empty),
                     opt(r.contribution_pct),
                     opt(r.pure_contribution_pct),
                 ]
@@ -145,14 +241,13 @@ pub fn tables(r: &Report) -> Vec<ReportTable> {
             .map(|x| x.levels.clone())
             .unwrap_or_default()
     };
-    let mut t = vec![design_table(r)];
+    let mut t = Vec::new();
+    if !r.ranking.is_empty() {
+        t.push(ranking_table(r));
+    }
+    t.push(design_table(r));
     if !r.range.is_empty() {
-        t.push(range_table(
-            "range",
-            "Range analysis (K = level sum, k = level mean, R = range of k)",
-            &r.range,
-            &levels,
-        ));
+        t.push(range_table("range", "Range analysis", &r.range, &levels));
     }
     if let Some(sn) = &r.sn {
         t.push(range_table(
@@ -251,7 +346,7 @@ fn regression_tables(g: &super::RegressionSection) -> Vec<ReportTable> {
                     ReportCell::Num(c.estimate),
                     ReportCell::Num(c.std_error),
                     ReportCell::Num(c.t),
-                    ReportCell::Num(c.p),
+                    ReportCell::P(c.p),
                 ]
             })
             .collect(),
@@ -374,7 +469,12 @@ mod tests {
 
     #[test]
     fn numbers_read_well() {
-        assert_eq!(fmt_num(518.0 / 3.0), "172.6667");
+        // Four significant digits for reading (518/3 = 172.666...).
+        assert_eq!(fmt_num(518.0 / 3.0), "172.7");
+        assert_eq!(fmt_num(0.026_75), "0.02675");
+        assert_eq!(fmt_num(20_852.78), "20853");
+        assert_eq!(fmt_p(3.2e-7), "< 0.0001");
+        assert_eq!(fmt_p(0.2629), "0.2629");
         assert_eq!(ReportCell::Num(0.1 + 0.2).exact(), "0.30000000000000004");
     }
 

@@ -5,7 +5,7 @@ use crate::plot;
 use serde::{Deserialize, Serialize};
 
 /// Version tag of the `results.json` layout.
-pub const SCHEMA: &str = "ricochet-results/1";
+pub const SCHEMA: &str = "ricochet-results/2";
 
 /// Everything a study run found; `results.json` is this, serialised.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
@@ -31,8 +31,13 @@ pub struct Report {
     pub regression: Option<RegressionSection>,
     /// The check of published figures against the data.
     pub paper_check: Option<PaperCheck>,
-    /// The ranking of the factors, in one sentence.
-    pub ranking: String,
+    /// The answer in one or two sentences, made from `ranking` (or, for a curve-fit study,
+    /// from the regression): what a reader takes away.
+    pub headline: String,
+    /// The factors ranked by the stated effect measure, one entry per factor, best first.
+    pub ranking: Vec<RankEntry>,
+    /// How `ranking` was made: the effect measure and the rule for ties, in words.
+    pub ranking_rule: String,
     /// Warnings: model validity, saturated design, audit findings.
     pub warnings: Vec<String>,
     /// Data behind the figures.
@@ -130,6 +135,49 @@ pub struct RangeRow {
     /// Rank by range, 1 = largest.
     pub rank: usize,
     /// Label of the level with the largest mean (or the best for the S/N).
+    pub best_level: String,
+    /// What `means` are: `raw` (orthogonal data: K/n, equal to the least-squares means) or
+    /// `least-squares` (estimated marginal means of the fitted model).
+    #[serde(default)]
+    pub basis: String,
+    /// The raw level means K/n (equal to `means` when `basis` is `raw`).
+    #[serde(default)]
+    pub raw_means: Vec<f64>,
+    /// Standard error of each mean (null without error degrees of freedom).
+    #[serde(default)]
+    pub std_errors: Vec<Option<f64>>,
+    /// Lower confidence bound of each mean, at the study's level.
+    #[serde(default)]
+    pub low: Vec<Option<f64>>,
+    /// Upper confidence bound of each mean.
+    #[serde(default)]
+    pub high: Vec<Option<f64>>,
+}
+
+/// One factor's place in the ranking.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RankEntry {
+    /// Factor name.
+    pub factor: String,
+    /// Place by the effect measure, 1 = largest; ties keep their order but are listed in
+    /// `tied_with`.
+    pub rank: usize,
+    /// Range of the level means (of the basis the range table states).
+    pub range: f64,
+    /// Share of the total sum of squares, percent (null when the table has none).
+    pub contribution_pct: Option<f64>,
+    /// F ratio against the error of the final ANOVA (null when pooled or untestable).
+    pub f: Option<f64>,
+    /// p-value of `f`.
+    pub p: Option<f64>,
+    /// Significant at the study's level.
+    pub significant: bool,
+    /// Pooled into the error.
+    pub pooled: bool,
+    /// The factors whose effect this one's cannot be told apart from at the study's level.
+    pub tied_with: Vec<String>,
+    /// The best level under the goal, by the range table's means.
     pub best_level: String,
 }
 

@@ -5,6 +5,12 @@
 //! Works with any level counts, unbalanced data and replicates (every observation counts at
 //! its levels). With unequal level counts the range of sums mixes effect and count, so the rank
 //! uses the range of means.
+//!
+//! When the factors are not orthogonal in the data (a missing run, unequal replicates), the raw
+//! level means of one factor carry the effects of the others; [`use_marginal_means`] then puts
+//! the least-squares (estimated marginal) means of a fitted model in their place, with standard
+//! errors and intervals, and ranks by them. In an orthogonal layout the two are the same and the
+//! raw means are kept, exactly.
 
 use super::dd::Dd;
 use super::decimal::Offset;
@@ -51,6 +57,40 @@ pub struct FactorRange {
     pub rank: usize,
     /// The best level under the goal.
     pub best_level: String,
+    /// Which means `means`, `range_means`, `rank` and `best_level` are made of.
+    pub basis: MeansBasis,
+    /// The raw level means K/n (equal to `means` when `basis` is raw).
+    pub raw_means: Vec<f64>,
+    /// Standard error of each mean, from the fitted model's error (null without error df or
+    /// before a model is fitted).
+    pub std_errors: Vec<Option<f64>>,
+    /// Lower confidence bound of each mean (null where the standard error is).
+    pub low: Vec<Option<f64>>,
+    /// Upper confidence bound of each mean.
+    pub high: Vec<Option<f64>>,
+}
+
+/// What the level means of a range table are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MeansBasis {
+    /// Raw level means K/n: the factors are orthogonal in the data, so these are also the
+    /// least-squares means.
+    #[default]
+    Raw,
+    /// Least-squares (estimated marginal) means of the fitted model: the data are not
+    /// orthogonal, so raw means would mix in the other factors' effects.
+    LeastSquares,
+}
+
+impl MeansBasis {
+    /// The basis in words, for reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            MeansBasis::Raw => "raw level means (the factors are orthogonal in the data, so these equal the least-squares means)",
+            MeansBasis::LeastSquares => "least-squares (estimated marginal) means of the fitted model (the factors are not orthogonal in the data, so raw means would mix in the other factors' effects)",
+        }
+    }
 }
 
 /// Range analysis of all factors.
@@ -165,18 +205,19 @@ fn analyse_dd(
             levels: f.levels.clone(),
             counts,
             sums,
-            means,
             range_means: hi - lo,
             range_sums,
             rank: 0,
             best_level: f.levels[best].clone(),
+            basis: MeansBasis::Raw,
+            raw_means: means.clone(),
+            std_errors: vec![None; f.n_levels()],
+            low: vec![None; f.n_levels()],
+            high: vec![None; f.n_levels()],
+            means,
         });
     }
-    let mut order: Vec<usize> = (0..out.len()).collect();
-    order.sort_by(|&a, &b| out[b].range_means.total_cmp(&out[a].range_means));
-    for (r, &i) in order.iter().enumerate() {
-        out[i].rank = r + 1;
-    }
+    rank_by_range(&mut out);
     let mut g = NeumaierSum::new();
     for &v in y {
         g.add(v);
@@ -196,6 +237,98 @@ pub fn analyse(
     options: RangeOptions,
 ) -> Result<RangeAnalysis, StatsError> {
     analyse_with_offset(factors, y, 0.0, options)
+}
+
+/// Ranks the factors by the range of their means, 1 = largest.
+fn rank_by_range(out: &mut [FactorRange]) {
+    let mut order: Vec<usize> = (0..out.len()).collect();
+    order.sort_by(|&a, &b| out[b].range_means.total_cmp(&out[a].range_means));
+    for (r, &i) in order.iter().enumerate() {
+        out[i].rank = r + 1;
+    }
+}
+
+/// Whether every pair of factors is orthogonal in the data: the table of counts of each pair
+/// is proportional, `n_ij n = n_i. n_.j`. Then the raw level means of a main-effects model are
+/// its least-squares means.
+pub fn factors_orthogonal(factors: &[FactorColumn]) -> bool {
+    let n = factors.first().map_or(0, |f| f.codes.len()) as u128;
+    for (i, a) in factors.iter().enumerate() {
+        let ca = a.counts();
+        for b in &factors[i + 1..] {
+            let cb = b.counts();
+            let mut cells: std::collections::HashMap<(usize, usize), u128> =
+                std::collections::HashMap::new();
+            for (&x, &y) in a.codes.iter().zip(&b.codes) {
+                *cells.entry((x, y)).or_default() += 1;
+            }
+            // Every pair of levels must hold its share, the empty ones included.
+            let full = cells.len() == ca.len() * cb.len();
+            if !full
+                || cells
+                    .iter()
+                    .any(|(&(x, y), &k)| k * n != ca[x] as u128 * cb[y] as u128)
+            {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Puts the least-squares means of `model` (fitted to the same observations, with every factor
+/// a term) beside the raw means, with standard errors and `level` intervals; when the factors
+/// are not orthogonal in the data the means, ranges, ranks and best levels are remade from the
+/// least-squares means. `restore` turns a centred model mean into the response's units.
+pub fn use_marginal_means(
+    analysis: &mut RangeAnalysis,
+    factors: &[FactorColumn],
+    model: &super::lsmeans::CellFit,
+    level: f64,
+    restore: &dyn Fn(f64) -> f64,
+) -> Result<(), StatsError> {
+    let t = if model.dfe > 0 {
+        Some(super::t_quantile(level, model.dfe as f64)?)
+    } else {
+        None
+    };
+    let orthogonal = factors_orthogonal(factors);
+    let nf = model.factor_names.len();
+    for fr in &mut analysis.factors {
+        let Some(fi) = model.factor_names.iter().position(|n| n == &fr.factor) else {
+            continue;
+        };
+        let mut ls = Vec::with_capacity(fr.levels.len());
+        let mut centred = Vec::with_capacity(fr.levels.len());
+        for i in 0..fr.levels.len() {
+            let mut lv = vec![None; nf];
+            lv[fi] = Some(i);
+            let (m, se) = model.estimate(&lv);
+            let half = se.zip(t).map(|(s, t)| s * t);
+            // `estimate` adds the model's centre; the range is taken before `restore`.
+            centred.push(m);
+            ls.push(restore(m));
+            fr.std_errors[i] = se;
+            fr.low[i] = half.map(|h| restore(m) - h);
+            fr.high[i] = half.map(|h| restore(m) + h);
+        }
+        if orthogonal {
+            continue;
+        }
+        let (lo, hi) = min_max(&centred);
+        let best = match analysis.goal {
+            Goal::Larger => argbest(&centred, |a, b| a > b),
+            Goal::Smaller => argbest(&centred, |a, b| a < b),
+        };
+        fr.range_means = hi - lo;
+        fr.best_level = fr.levels[best].clone();
+        fr.means = ls;
+        fr.basis = MeansBasis::LeastSquares;
+    }
+    if !orthogonal {
+        rank_by_range(&mut analysis.factors);
+    }
+    Ok(())
 }
 
 fn min_max(v: &[f64]) -> (f64, f64) {

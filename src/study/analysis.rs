@@ -4,7 +4,7 @@
 
 use super::resolve::Plan;
 use super::responses::Observations;
-use super::{Study, StudyError};
+use super::{ranking, Study, StudyError};
 use crate::plot::{
     BandPoint, ContributionBar, FactorEffect, HalfNormalPoint, InteractionData, LevelEffect,
     RegressionPlot,
@@ -87,6 +87,14 @@ fn range_rows(a: &range::RangeAnalysis) -> Vec<report::RangeRow> {
             range_means: f.range_means,
             rank: f.rank,
             best_level: f.best_level.clone(),
+            basis: match f.basis {
+                range::MeansBasis::Raw => "raw".into(),
+                range::MeansBasis::LeastSquares => "least-squares".into(),
+            },
+            raw_means: f.raw_means.clone(),
+            std_errors: f.std_errors.clone(),
+            low: f.low.clone(),
+            high: f.high.clone(),
         })
         .collect()
 }
@@ -101,10 +109,13 @@ fn effects(a: &range::RangeAnalysis, sd: Option<f64>) -> Vec<FactorEffect> {
                 .iter()
                 .zip(&f.means)
                 .zip(&f.counts)
-                .map(|((l, m), &n)| LevelEffect {
+                .zip(&f.std_errors)
+                .map(|(((l, m), &n), se)| LevelEffect {
                     level: l.clone(),
                     mean: *m,
-                    std_error: sd.filter(|_| n > 0).map(|s| s / (n as f64).sqrt()),
+                    // The fitted model's standard error of the mean when there is one (it is
+                    // sd / sqrt(n) for orthogonal data), else the plain one.
+                    std_error: se.or_else(|| sd.filter(|_| n > 0).map(|s| s / (n as f64).sqrt())),
                 })
                 .collect(),
         })
@@ -181,7 +192,7 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
         None => (y.clone(), labels.clone(), Default::default()),
     };
     let fit_cols = factor_columns(plan, &fit_labels)?;
-    let ra = range::analyse_in_frame(
+    let mut ra = range::analyse_in_frame(
         &fit_cols,
         &fit_y,
         &offset,
@@ -189,11 +200,16 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
     )
     .map_err(stats_err)?;
     let mut tables = anova_tables(study, plan, &fit_cols, &fit_y)?;
+    // Level means from the fitted model (main effects and the declared interactions) where the
+    // data are not orthogonal; the raw means, exactly, where they are.
+    range::use_marginal_means(&mut ra, &fit_cols, &tables.base.model, spec.level, &|v| {
+        offset.restore(v)
+    })
+    .map_err(stats_err)?;
     tables.base.grand_mean = offset.restore(tables.base.grand_mean);
     if let Some(t) = &mut tables.pooled {
         t.grand_mean = offset.restore(t.grand_mean);
     }
-    let last = tables.pooled.as_ref().unwrap_or(&tables.base);
     let mut rep = report_skeleton(plan, obs, &ra);
     rep.anova = tables.sections.clone();
     effect_figures(plan, obs, &ra, &tables, &mut rep);
@@ -208,7 +224,7 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
         .as_ref()
         .map(|t| pooled_but_significant(&tables.base, t))
         .unwrap_or_default();
-    rep.ranking = ranking(&ra, last, goal(study)?, &pooled_significant);
+    answer(study, plan, &ra, &tables, &pooled_significant, &mut rep)?;
     let mut warnings: Vec<String> = tables.base.notes.clone();
     if let Some(t) = &tables.pooled {
         warnings.extend(significant_pooled(&tables.base, t));
@@ -681,75 +697,56 @@ fn regression(
     Ok(())
 }
 
-fn ranking(
+/// The ranking, its rule and the headline: a curve-fit study (one factor, regressed on) leads
+/// with its curve; any other with its ranking, and the regression's fit beside it.
+fn answer(
+    study: &Study,
+    plan: &Plan,
     ra: &range::RangeAnalysis,
-    t: &anova::AnovaTable,
-    goal: range::Goal,
+    tables: &AnovaTables,
     pooled_significant: &[(String, f64, f64)],
-) -> String {
-    let mut f: Vec<&range::FactorRange> = ra.factors.iter().collect();
-    f.sort_by_key(|x| x.rank);
-    let parts: Vec<String> = f
+    rep: &mut Report,
+) -> Result<(), StudyError> {
+    let level = study.spec.analysis.level;
+    let last = tables.pooled.as_ref().unwrap_or(&tables.base);
+    let input = ranking::RankingInput {
+        range: ra,
+        base: &tables.base,
+        last,
+        level,
+    };
+    rep.ranking = ranking::rank(&input);
+    rep.ranking_rule = ranking::rule_text(&input);
+    let alpha = 1.0 - level;
+    let interactions: Vec<String> = last
+        .rows
         .iter()
-        .map(|x| {
-            let p = t
-                .row(&x.factor)
-                .and_then(|r| r.p)
-                .map(|p| format!(", ANOVA p = {}", report::fmt_num(p)))
-                .unwrap_or_else(|| {
-                    if t.pooled.contains(&x.factor) {
-                        ", pooled into the error".to_string()
-                    } else {
-                        String::new()
-                    }
-                });
-            format!(
-                "{} (range of level means {}{p})",
-                x.factor,
-                report::fmt_num(x.range_means)
-            )
-        })
+        .filter(|r| r.source.contains(':') && r.p.is_some_and(|p| p < alpha))
+        .map(|r| r.source.clone())
         .collect();
-    let best: Vec<String> = f
-        .iter()
-        .map(|x| format!("{} = {}", x.factor, x.best_level))
-        .collect();
-    // Factors by rank, then the assigned interactions in table order.
-    let is_sig = |s: &str| t.row(s).and_then(|r| r.p).is_some_and(|p| p < 0.05);
-    let significant: Vec<&str> = f
-        .iter()
-        .map(|x| x.factor.as_str())
-        .chain(
-            t.rows
-                .iter()
-                .map(|r| r.source.as_str())
-                .filter(|s| s.contains(':')),
-        )
-        .filter(|s| is_sig(s))
-        .collect();
-    let tested = t.rows.iter().any(|r| r.p.is_some());
-    format!(
-        "{} matters most, then {}. Best levels ({} is better): {}. {}",
-        parts.first().cloned().unwrap_or_default(),
-        if parts.len() > 1 {
-            parts[1..].join(", then ")
-        } else {
-            "nothing else".into()
-        },
-        if goal == range::Goal::Larger {
-            "larger"
-        } else {
-            "smaller"
-        },
-        best.join(", "),
-        if !tested {
-            "No F test was possible: the design is saturated (no error degrees of freedom). Pool terms into the error (analysis.pool or analysis.pool_auto), or judge the effects on the half-normal plot against Lenth's margin of error.".to_string()
-        } else if significant.is_empty() {
-            "No factor is significant at the 5 % level.".to_string()
-        } else {
-            format!("Significant at the 5 % level: {}.", significant.join(", "))
+    let tested = last.rows.iter().any(|r| r.p.is_some());
+    let curve = plan.factors.len() == 1 && rep.regression.is_some();
+    rep.headline = match (&rep.regression, curve) {
+        (Some(reg), true) => ranking::curve_headline(reg, &rep.response.unit),
+        (reg, _) => {
+            let mut h = ranking::headline(&rep.ranking, &interactions, level, goal(study)?, tested)
+                + &pooled_note(pooled_significant);
+            if let Some(reg) = reg {
+                h.push_str(&format!(
+                    " Regression on {}: R^2 = {}, adjusted R^2 = {}.{}",
+                    reg.x,
+                    report::fmt_num(reg.r_squared),
+                    Some(reg.adj_r_squared)
+                        .filter(|v| v.is_finite())
+                        .map(report::fmt_num)
+                        .unwrap_or_else(|| "undefined".into()),
+                    ranking::weak_fit_note(reg)
+                ));
+            }
+            h
         }
-    ) + &pooled_note(pooled_significant)
+    };
+    Ok(())
 }
 
 /// The ranking's note on pooled terms that are significant on their own (empty when none).
