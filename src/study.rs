@@ -268,6 +268,26 @@ pub struct RunOptions {
     pub quiet: bool,
 }
 
+/// Writes the paths the report's text names relative to the study file's folder, as the study
+/// file names them (`../datasets/log.csv`, not `designs/../datasets/log.csv`).
+fn relative_to_study(study: &Study, rep: &mut Report) {
+    let base = study.base_dir.display().to_string();
+    if base.is_empty() || base == "." {
+        return;
+    }
+    let prefix = format!("{base}/");
+    let fix = |s: &mut String| {
+        if s.contains(&prefix) {
+            *s = s.replace(&prefix, "");
+        }
+    };
+    rep.warnings.iter_mut().for_each(fix);
+    fix(&mut rep.response.source);
+    for row in &mut rep.design.rows {
+        row.notes.iter_mut().for_each(fix);
+    }
+}
+
 /// Runs the study: resolves the design, gets every run's response, analyses them and returns the
 /// report (not yet written anywhere).
 pub fn run(study: &Study, options: &RunOptions) -> Result<Report, StudyError> {
@@ -296,6 +316,7 @@ pub fn run(study: &Study, options: &RunOptions) -> Result<Report, StudyError> {
         rep.warnings.extend(w);
     }
     pool.install(|| extras::add(study, &mut rep, options.quiet))?;
+    relative_to_study(study, &mut rep);
     rep.schema = report::SCHEMA.to_string();
     rep.run = report::RunInfo {
         study: study.name.clone(),

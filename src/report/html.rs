@@ -8,16 +8,23 @@ pub(super) struct Html;
 
 pub(crate) use crate::format::html_escape as escape;
 
-/// The stylesheet of every HTML page (study reports and sweep reports).
+/// The head of every HTML page up to the title: the character set, and a viewport so that a
+/// phone lays the page out at its own width instead of a shrunken desktop one.
+pub(crate) const HEAD: &str = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n";
+
+/// The stylesheet of every HTML page (study reports and sweep reports). Tables scroll inside
+/// their own box (`display:block` with `overflow-x:auto`), figures scale to the page, and long
+/// words (paths, hashes, equations) wrap, so no page scrolls sideways on a 390 px phone.
 pub(crate) const CSS: &str = "body{font-family:system-ui,sans-serif;margin:2rem auto;max-width:1100px;padding:0 1rem;color:#222;line-height:1.45}\
 h1{font-size:1.6rem;margin-bottom:.2rem}h2{font-size:1.2rem;margin-top:2rem;border-bottom:1px solid #ccc}\
 .answer{background:#eef6fb;border-left:4px solid #0072b2;padding:.7rem 1rem;font-size:1.1rem}\
 .warn{background:#fff4e5;border-left:4px solid #d55e00;padding:.5rem 1rem}\
-table{border-collapse:collapse;margin:.6rem 0 1.2rem;font-size:.92rem}\
+table{border-collapse:collapse;margin:.6rem 0 1.2rem;font-size:.92rem;display:block;overflow-x:auto;max-width:100%}\
+p,li,h1,h2,h3,figcaption,.meta td{overflow-wrap:anywhere}\
 th,td{border:1px solid #ccc;padding:.25rem .6rem;text-align:right}th{background:#f3f3f3}\
 td:first-child,th:first-child{text-align:left}td.bad{background:#fde0dc;font-weight:bold}\
 figure{margin:1rem 0}figcaption{font-size:.9rem;color:#555}svg{max-width:100%;height:auto}\
-.meta td{text-align:left}";
+.meta td{text-align:left}.warnsum{margin-top:-.4rem;font-size:.95rem}details{margin:.2rem 0}";
 
 fn table_html(t: &ReportTable, out: &mut String) {
     out.push_str(&format!("<h3>{}</h3>\n<table>\n<tr>", escape(&t.title)));
@@ -51,7 +58,7 @@ impl Exporter for Html {
     fn export(&self, r: &Rendered<'_>) -> Result<Vec<OutputFile>, ReportError> {
         let rep = r.report;
         let mut o = String::new();
-        o.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n");
+        o.push_str(HEAD);
         o.push_str(&format!(
             "<title>{}</title>\n<style>{CSS}</style>\n</head>\n<body>\n",
             escape(&rep.run.title)
@@ -71,12 +78,12 @@ impl Exporter for Html {
             "<p class=\"answer\">{}</p>\n",
             escape(&rep.headline)
         ));
+        let groups = super::warnings::group(&rep.warnings);
         if !rep.warnings.is_empty() {
-            o.push_str("<h2>Warnings</h2>\n<div class=\"warn\"><ul>\n");
-            for w in &rep.warnings {
-                o.push_str(&format!("<li>{}</li>\n", escape(w)));
-            }
-            o.push_str("</ul></div>\n");
+            o.push_str(&format!(
+                "<p class=\"warnsum\">{}</p>\n",
+                escape(&super::warnings::summary(&rep.warnings, &groups))
+            ));
         }
         if !r.figures.is_empty() {
             o.push_str("<h2>Figures</h2>\n");
@@ -89,12 +96,40 @@ impl Exporter for Html {
                 ));
             }
         }
+        if !groups.is_empty() {
+            o.push_str("<h2 id=\"warnings\">Warnings</h2>\n<div class=\"warn\"><ul>\n");
+            for g in &groups {
+                o.push_str(&format!("<li><b>W{}</b> ", g.id));
+                if !g.subject.is_empty() {
+                    o.push_str(&format!("{}: ", escape(&g.subject)));
+                }
+                o.push_str(&escape(&g.text));
+                if !g.details.is_empty() {
+                    o.push_str(&format!(
+                        "<details><summary>each of the {}</summary><ul>",
+                        g.details.len()
+                    ));
+                    for d in &g.details {
+                        o.push_str(&format!("<li>{}</li>", escape(d)));
+                    }
+                    o.push_str("</ul></details>");
+                }
+                o.push_str("</li>\n");
+            }
+            o.push_str("</ul></div>\n");
+        }
         o.push_str("<h2>Tables</h2>\n");
         for t in &r.tables {
             table_html(t, &mut o);
         }
         for a in &rep.anova {
-            if !a.pooling_note.is_empty() {
+            // Notes already listed among the warnings are not repeated.
+            if !a.pooling_note.is_empty()
+                && !rep
+                    .warnings
+                    .iter()
+                    .any(|w| a.pooling_note.contains(w.as_str()))
+            {
                 o.push_str(&format!(
                     "<p>{}: {}</p>\n",
                     escape(&a.title),

@@ -74,12 +74,12 @@ impl Exporter for Markdown {
             rep.design.chosen,
             rep.headline
         ));
+        let groups = super::warnings::group(&rep.warnings);
         if !rep.warnings.is_empty() {
-            o.push_str("## Warnings\n\n");
-            for w in &rep.warnings {
-                o.push_str(&format!("- {w}\n"));
-            }
-            o.push('\n');
+            o.push_str(&format!(
+                "{}\n\n",
+                super::warnings::summary(&rep.warnings, &groups)
+            ));
         }
         if !r.figures.is_empty() {
             o.push_str("## Figures\n\n");
@@ -87,12 +87,33 @@ impl Exporter for Markdown {
                 o.push_str(&format!("![{}]({})\n\n", f.caption, f.file));
             }
         }
+        if !groups.is_empty() {
+            o.push_str("## Warnings\n\n");
+            for g in &groups {
+                let subject = if g.subject.is_empty() {
+                    String::new()
+                } else {
+                    format!("{}: ", g.subject)
+                };
+                o.push_str(&format!("- **W{}** {subject}{}\n", g.id, g.text));
+                for d in &g.details {
+                    o.push_str(&format!("  - {d}\n"));
+                }
+            }
+            o.push('\n');
+        }
         o.push_str("## Tables\n\n");
         for t in &r.tables {
             table_md(t, &mut o);
         }
         for a in &rep.anova {
-            if !a.pooling_note.is_empty() {
+            // Notes already listed among the warnings are not repeated.
+            if !a.pooling_note.is_empty()
+                && !rep
+                    .warnings
+                    .iter()
+                    .any(|w| a.pooling_note.contains(w.as_str()))
+            {
                 o.push_str(&format!("{}: {}\n\n", a.title, a.pooling_note));
             }
         }

@@ -12,9 +12,10 @@ mod json;
 mod markdown;
 mod tables;
 mod types;
+pub mod warnings;
 
 pub use folder::{read_results, read_results_text, write_report, write_report_keeping};
-pub(crate) use html::CSS as HTML_CSS;
+pub(crate) use html::{CSS as HTML_CSS, HEAD as HTML_HEAD};
 pub use tables::{fmt_num, fmt_p, poly_text, ReportCell, ReportTable};
 pub use types::*;
 

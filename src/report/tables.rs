@@ -278,6 +278,7 @@ pub fn tables(r: &Report) -> Vec<ReportTable> {
 
 /// The design with each run's responses and notes.
 fn design_table(r: &Report) -> ReportTable {
+    let groups = super::warnings::group(&r.warnings);
     let max_rep = r
         .design
         .rows
@@ -322,7 +323,13 @@ fn design_table(r: &Report) -> ReportTable {
                             .unwrap_or(ReportCell::Empty),
                     );
                 }
-                c.push(text(row.notes.join("; ")));
+                // A note that is also a warning refers to it (`see W2`) instead of repeating it.
+                let notes: Vec<String> = row
+                    .notes
+                    .iter()
+                    .map(|n| super::warnings::note_reference(n, row.run, &groups))
+                    .collect();
+                c.push(text(notes.join("; ")));
                 c
             })
             .collect(),

@@ -370,7 +370,7 @@ fn page(
 ) -> String {
     let e = escape_html;
     let mut o = String::new();
-    o.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n");
+    o.push_str(crate::report::HTML_HEAD);
     o.push_str(&format!(
         "<title>{}</title>\n<style>{HTML_CSS}</style>\n</head>\n<body>\n<h1>{}</h1>\n",
         e(&sweep.title),
