@@ -625,7 +625,7 @@ fn out_of_domain_numbers_are_rejected_by_line_and_unknown_outcomes_warned() {
 }
 
 #[test]
-fn critical_angle_data_refuses_repeated_ids_and_impossible_obliquities() {
+fn critical_angle_data_leaves_out_repeated_ids_and_refuses_impossible_obliquities() {
     let dir = tempfile::tempdir().unwrap();
     let write = |name: &str, text: &str| {
         let path = dir.path().join(name);
@@ -633,16 +633,28 @@ fn critical_angle_data_refuses_repeated_ids_and_impossible_obliquities() {
         path
     };
     let header = "shot_id,nose,obliquity_deg,outcome\n";
+    // A repeated id: both of its rows are left out with a warning, as `velocity` rejects
+    // them; the other four shots are fitted.
     let dup = write(
         "dup.csv",
-        &format!("{header}A1,ogive,60,ricochet\nA2,ogive,55,embed\nA1,ogive,50,embed\n"),
+        &format!("{header}A1,ogive,60,ricochet\nA2,ogive,55,embed\nA1,ogive,50,embed\nA3,ogive,65,ricochet\nA4,ogive,58,ricochet\nA5,ogive,62,embed\n"),
     );
-    let (code, _, err) = run(&["critical-angle", "--data", p(&dup), "--by", "nose"]);
-    assert_eq!(code, 2);
+    let (code, out, err) = run(&[
+        "critical-angle",
+        "--data",
+        p(&dup),
+        "--by",
+        "nose",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
     assert!(
-        err.contains("line 4: column 'shot_id': 'A1' is used again (first on line 2)"),
+        err.contains("lines 2, 4: duplicate shot_id 'A1'; rows left out"),
         "{err}"
     );
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v[0]["n"], 4);
     let steep = write(
         "steep.csv",
         &format!("{header}A1,ogive,60,ricochet\nA2,ogive,95,ricochet\n"),

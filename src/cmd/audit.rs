@@ -47,7 +47,13 @@ pub(super) fn read_published(path: &Path) -> Result<Vec<Published>, CliError> {
     let factor = t.text("factor").map_err(CliError::input)?;
     let level = t.text("level").map_err(CliError::input)?;
     let stat = t.text("statistic").map_err(CliError::input)?;
-    let value = t.text("value").map_err(CliError::input)?;
+    // `value`, or `printed_value` as the shipped transcriptions of printed tables name it.
+    let value_col = if !t.has_column("value") && t.has_column("printed_value") {
+        "printed_value"
+    } else {
+        "value"
+    };
+    let value = t.text(value_col).map_err(CliError::input)?;
     let mut out = Vec::with_capacity(t.height());
     for row in 0..t.height() {
         let line = t.line(row);
@@ -66,10 +72,10 @@ pub(super) fn read_published(path: &Path) -> Result<Vec<Published>, CliError> {
                 path.display()
             ))
         })?;
-        let text = need(&value[row], "value")?;
+        let text = need(&value[row], value_col)?;
         if text.trim().parse::<f64>().is_err() {
             return Err(CliError::input(format!(
-                "{}: line {line}: column 'value': '{text}' is not a number",
+                "{}: line {line}: column '{value_col}': '{text}' is not a number",
                 path.display()
             )));
         }

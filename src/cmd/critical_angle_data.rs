@@ -164,18 +164,31 @@ pub fn run_data(
         .iter()
         .map(|n| table.numbers(n).map_err(CliError::input))
         .collect::<Result<_, _>>()?;
-    let mut first_line_of_id: BTreeMap<&str, u64> = BTreeMap::new();
+    // A shot id used more than once: every row of it is left out, as `velocity` rejects them
+    // (the data checks' rule), with one warning per id naming its lines.
+    let mut lines_of_id: BTreeMap<&str, Vec<u64>> = BTreeMap::new();
+    if let Some(ids) = &shot_id {
+        for row in 0..table.height() {
+            if let Some(id) = ids[row].as_deref().map(str::trim).filter(|s| !s.is_empty()) {
+                lines_of_id.entry(id).or_default().push(table.line(row));
+            }
+        }
+    }
+    lines_of_id.retain(|_, lines| lines.len() > 1);
+    for (id, lines) in &lines_of_id {
+        let list: Vec<String> = lines.iter().map(u64::to_string).collect();
+        eprintln!(
+            "warning: {}: lines {}: duplicate shot_id '{id}'; rows left out",
+            path.display(),
+            list.join(", ")
+        );
+    }
     let mut groups: BTreeMap<GroupKey, Group> = BTreeMap::new();
     for row in 0..table.height() {
         let line = table.line(row);
         if let Some(id) = shot_id.as_ref().and_then(|c| c[row].as_deref()) {
-            let id = id.trim();
-            if let Some(first) = first_line_of_id.insert(id, line) {
-                return Err(CliError::input(format!(
-                    "{}: line {line}: column 'shot_id': '{id}' is used again (first on line {first}); \
-                     each shot must appear once",
-                    path.display()
-                )));
+            if lines_of_id.contains_key(id.trim()) {
+                continue;
             }
         }
         let (Some(x), Some(o)) = (obliquity[row], outcome[row].as_deref()) else {
