@@ -105,6 +105,65 @@ fn trim(s: String) -> String {
     }
 }
 
+/// Escapes text a user wrote (a name, a label, a note, a file name) for Markdown, inline or in
+/// a table cell, so that a renderer shows it as the same text and never as HTML, a link, an
+/// image, emphasis, code, a heading, a list or a table: `&`, `<`, `>` become entities; `\\`,
+/// `` ` ``, `*`, `[`, `]`, `|`, `#`, `~` and a `_` that could open or close emphasis (not
+/// between two letters or digits, so `velocity_m_s` stays readable) are backslash-escaped; the
+/// `:` of `scheme://` and the `.` of `www.` are escaped so that no autolink forms; line breaks
+/// become spaces, and a leading bullet, rule or `1.` / `1)` is escaped so that no block starts.
+/// (A bare e-mail address is still linked by GitHub's renderer, which ignores escapes there;
+/// such a link shows its own text, so it hides nothing.)
+pub fn markdown_text(s: &str) -> String {
+    let chars: Vec<char> = s.chars().collect();
+    let mut o = String::with_capacity(s.len() + 8);
+    let word = |i: Option<usize>| {
+        i.and_then(|i| chars.get(i))
+            .is_some_and(|c| c.is_alphanumeric())
+    };
+    for (i, &c) in chars.iter().enumerate() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '\\' | '`' | '*' | '[' | ']' | '|' | '#' | '~' => {
+                o.push('\\');
+                o.push(c);
+            }
+            '_' if !(word(i.checked_sub(1)) && word(Some(i + 1))) => o.push_str("\\_"),
+            '\r' | '\n' => o.push(' '),
+            ':' if chars[i + 1..].starts_with(&['/', '/']) => o.push_str("\\:"),
+            '.' if i >= 3
+                && chars[i - 3..i]
+                    .iter()
+                    .collect::<String>()
+                    .eq_ignore_ascii_case("www") =>
+            {
+                o.push_str("\\.")
+            }
+            c => o.push(c),
+        }
+    }
+    escape_block_start(o)
+}
+
+/// Escapes a leading marker that would start a block: a bullet (`-` or `+` then a space or
+/// the end), a thematic break (`--`...) or an ordered-list number (`12.` / `12)` then a space
+/// or the end). `*`, `_`, `#`, `>` and `|` are already escaped everywhere.
+fn escape_block_start(o: String) -> String {
+    let lead = o.len() - o.trim_start_matches(' ').len();
+    let rest = &o[lead..];
+    let ends_marker = |s: &str| s.is_empty() || s.starts_with([' ', '\t']);
+    if (rest.starts_with(['-', '+']) && ends_marker(&rest[1..])) || rest.starts_with("--") {
+        return format!("{}\\{rest}", &o[..lead]);
+    }
+    let digits = rest.len() - rest.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+    if digits > 0 && rest[digits..].starts_with(['.', ')']) && ends_marker(&rest[digits + 1..]) {
+        return format!("{}{}\\{}", &o[..lead], &rest[..digits], &rest[digits..]);
+    }
+    o
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,6 +186,46 @@ mod tests {
             "&lt;b a=&quot;1&quot;&gt;&#39;&amp;&#39;&lt;/b&gt;"
         );
         assert_eq!(markdown_cell("a|b\nc"), "a\\|b c");
+    }
+
+    /// Each hostile input and its escaped form, derived by hand from the CommonMark spec
+    /// (0.31.2: backslash escapes, entity references, flanking rules for `_`) and the GFM
+    /// extensions (tables, strikethrough, autolinks); every escaped form was rendered with
+    /// cmark-gfm 0.29 (Python `cmarkgfm`, extensions table, strikethrough, autolink, tagfilter)
+    /// and shows the input text with no tag, link, emphasis, code span, heading, list or table.
+    #[test]
+    fn markdown_text_escapes_what_a_renderer_would_act_on() {
+        for (raw, escaped) in [
+            ("velocity_m_s", "velocity_m_s"),
+            ("_x_ and x_", "\\_x\\_ and x\\_"),
+            (
+                "<script>alert(1)</script>",
+                "&lt;script&gt;alert(1)&lt;/script&gt;",
+            ),
+            (
+                "[click](https://evil.example)",
+                "\\[click\\](https\\://evil.example)",
+            ),
+            ("![i](x.svg)", "!\\[i\\](x.svg)"),
+            ("**bold**|cell", "\\*\\*bold\\*\\*\\|cell"),
+            ("`code` ~~gone~~", "\\`code\\` \\~\\~gone\\~\\~"),
+            ("# heading", "\\# heading"),
+            ("a\n# b\r\n| c |", "a \\# b  \\| c \\|"),
+            ("www.evil.example", "www\\.evil.example"),
+            ("AT&T &lt;", "AT&amp;T &amp;lt;"),
+            ("- item", "\\- item"),
+            ("+ item", "\\+ item"),
+            ("12. item", "12\\. item"),
+            ("3) item", "3\\) item"),
+            ("1.5 m/s", "1.5 m/s"),
+            ("-0.5 and +1", "-0.5 and +1"),
+            ("---", "\\---"),
+            ("7.", "7\\."),
+            ("a \\ b", "a \\\\ b"),
+            ("", ""),
+        ] {
+            assert_eq!(markdown_text(raw), escaped, "{raw:?}");
+        }
     }
 
     #[test]

@@ -62,6 +62,44 @@ pub fn refuse_to_overwrite(output: &Path, inputs: &[&Path]) -> Result<(), IoErro
     Ok(())
 }
 
+/// `p` as an absolute path with every link and `.`/`..` resolved as far as it exists: the
+/// longest existing ancestor is canonicalised and the rest appended (a `..` in the rest takes
+/// off the component before it). Two paths name the same place when their resolved forms are
+/// equal, and one lies inside another when its resolved form starts with the other's.
+pub fn resolved_path(p: &Path) -> std::io::Result<PathBuf> {
+    use std::path::Component;
+    let abs = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir()?.join(p)
+    };
+    let mut existing = abs.as_path();
+    let mut rest = Vec::new();
+    let base = loop {
+        match fs::canonicalize(existing) {
+            Ok(c) => break c,
+            Err(_) => match existing.parent() {
+                Some(parent) => {
+                    rest.push(existing.components().next_back());
+                    existing = parent;
+                }
+                None => break existing.to_path_buf(),
+            },
+        }
+    };
+    let mut out = base;
+    for c in rest.into_iter().rev().flatten() {
+        match c {
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::Normal(n) => out.push(n),
+            Component::CurDir | Component::RootDir | Component::Prefix(_) => {}
+        }
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -75,6 +113,20 @@ mod tests {
         assert_eq!(fs::read(&p).unwrap(), b"second");
         let names: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(names.len(), 1);
+    }
+
+    #[test]
+    fn resolved_paths_follow_links_and_dots_as_far_as_they_exist() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = fs::canonicalize(dir.path()).unwrap();
+        fs::create_dir(root.join("real")).unwrap();
+        std::os::unix::fs::symlink(root.join("real"), root.join("link")).unwrap();
+        assert_eq!(
+            resolved_path(&root.join("link/./a/../b/c")).unwrap(),
+            root.join("real/b/c")
+        );
+        assert_eq!(resolved_path(&root.join("link/..")).unwrap(), root);
+        assert_eq!(resolved_path(&root.join("x/..")).unwrap(), root);
     }
 
     #[test]

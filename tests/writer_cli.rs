@@ -80,7 +80,9 @@ fn study_text(name: &str, data: &str, extra: &str) -> String {
 impl Project {
     fn new() -> Project {
         let tmp = tempfile::tempdir().unwrap();
-        let root = tmp.path().canonicalize().unwrap();
+        // Deep enough that a name climbing four folders up still lands in the scratch folder.
+        let root = tmp.path().canonicalize().unwrap().join("a/b/c/proj");
+        fs::create_dir_all(&root).unwrap();
         fs::copy(repo(TABLE6), root.join("table6.csv")).unwrap();
         Project { _tmp: tmp, root }
     }
@@ -142,7 +144,10 @@ fn results_json_lists_the_files_the_writer_wrote() {
     on_disk.sort();
     let mut listed = manifest.clone();
     listed.sort();
-    assert_eq!(listed, on_disk, "the manifest lists exactly the files written");
+    assert_eq!(
+        listed, on_disk,
+        "the manifest lists exactly the files written"
+    );
     for f in ["report.html", "report.md", "results.json"] {
         assert!(manifest.iter().any(|m| m == f), "{f} not in {manifest:?}");
     }
@@ -196,14 +201,21 @@ fn a_persons_files_stay_and_only_the_writers_files_are_replaced() {
         .as_array_mut()
         .unwrap()
         .push(Value::from("stale_figure.svg"));
-    fs::write(out.join("results.json"), serde_json::to_vec_pretty(&r).unwrap()).unwrap();
+    fs::write(
+        out.join("results.json"),
+        serde_json::to_vec_pretty(&r).unwrap(),
+    )
+    .unwrap();
     fs::write(out.join("stale_figure.svg"), "<svg/>").unwrap();
     p.run_ok(&s, &out);
     assert_eq!(
         fs::read_to_string(out.join("my_shots.csv")).unwrap(),
         "shot,v\n1,900\n"
     );
-    assert_eq!(fs::read_to_string(out.join("sketch.svg")).unwrap(), "<svg/>");
+    assert_eq!(
+        fs::read_to_string(out.join("sketch.svg")).unwrap(),
+        "<svg/>"
+    );
     assert_eq!(
         fs::read(out.join("photos").join("s4.jpg")).unwrap(),
         [0xff, 0xd8]
@@ -294,7 +306,10 @@ fn report_dot_works_from_inside_the_report_folder() {
     assert_exit(&o, 0, "report . inside the folder");
     assert!(out.join("report.md").is_file());
     assert_eq!(fs::read(out.join("results.json")).unwrap(), before);
-    assert_eq!(fs::read_to_string(out.join("notes.txt")).unwrap(), "keep me");
+    assert_eq!(
+        fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "keep me"
+    );
     assert_eq!(hidden_siblings(&out), Vec::<String>::new());
     // `report` from the parent with a trailing slash, and `..` from a sub-folder.
     let o = p.run(&["report", "out/", "--quiet"]);
@@ -362,9 +377,10 @@ fn stale_folders_of_killed_runs_are_cleaned_and_nothing_else() {
 #[test]
 fn a_study_name_must_be_one_path_component() {
     let p = Project::new();
+    let absolute = format!("\"{}\"", p.root.join("abs").display());
     for (i, name) in [
         "\"../../../../x\"",
-        "\"/tmp/abs\"",
+        absolute.as_str(),
         "\"a/b\"",
         "'a\\b'",
         "\"..\"",
@@ -399,11 +415,18 @@ fn a_study_name_must_be_one_path_component() {
         .collect();
     left.sort();
     assert_eq!(left, ["table6.csv"]);
+    let a = p.root.ancestors().nth(3).unwrap();
+    assert!(!a.join("x").exists(), "the name climbed out of reports/");
     // A plain name with dots and spaces is one component and fine.
     p.study("ok.toml", &study_text("\"t6 v1.2\"", "table6.csv", ""));
     let o = p.run(&["run", "ok.toml", "--quiet"]);
     assert_exit(&o, 0, "a plain name");
-    assert!(p.root.join("reports").join("t6 v1.2").join("report.html").is_file());
+    assert!(p
+        .root
+        .join("reports")
+        .join("t6 v1.2")
+        .join("report.html")
+        .is_file());
 }
 
 #[test]
@@ -441,7 +464,10 @@ fn outputs_folders_from_the_study_stay_under_reports() {
             "{dir}: {e}"
         );
     }
-    assert_eq!(fs::read_to_string(target.join("results.json")).unwrap(), "{}");
+    assert_eq!(
+        fs::read_to_string(target.join("results.json")).unwrap(),
+        "{}"
+    );
     assert!(!p.root.parent().unwrap().join("escape").exists());
     // A link under reports/ that leads out of it is refused too.
     fs::create_dir(p.root.join("reports")).unwrap();
@@ -467,7 +493,13 @@ fn outputs_folders_from_the_study_stay_under_reports() {
     assert!(p.root.join("reports/sub/t6/report.html").is_file());
     let anywhere = tempfile::tempdir().unwrap();
     let dest = anywhere.path().join("r");
-    let o = p.run(&["run", "good.toml", "--out", dest.to_str().unwrap(), "--quiet"]);
+    let o = p.run(&[
+        "run",
+        "good.toml",
+        "--out",
+        dest.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert_exit(&o, 0, "--out anywhere");
     assert!(dest.join("report.html").is_file());
 }

@@ -4,6 +4,8 @@
 //! ```text
 //! ricochet report DIR [--out OTHER_DIR] [--quiet] [--format table|json]
 //! ```
+//! DIR may be `.` (from inside the report folder). Only the files the report wrote (its
+//! `results.json` manifest) are replaced; everything else in the folder stays.
 
 use super::run::{report_error, summary, SummaryFormat};
 use super::CmdResult;
@@ -31,10 +33,7 @@ pub struct ReportArgs {
 /// Runs `ricochet report`.
 pub fn run(args: ReportArgs) -> CmdResult {
     let start = Instant::now();
-    let (rep, json) = report::read_results_text(&args.dir).map_err(report_error)?;
-    let dir = args.out.clone().unwrap_or_else(|| args.dir.clone());
-    let files =
-        report::write_report_keeping(&dir, &rep, Some(json.into_bytes())).map_err(report_error)?;
+    let (rep, dir, files) = report::redraw(&args.dir, args.out.as_deref()).map_err(report_error)?;
     if args.quiet {
         return Ok(());
     }

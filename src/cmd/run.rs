@@ -116,10 +116,12 @@ pub fn run(args: RunArgs) -> CmdResult {
         Some(p) => Study::load(p).map_err(study_error)?,
         None => Study::embedded_default(),
     };
-    let dir = args.out.clone().unwrap_or_else(|| study.default_out_dir());
+    let dir = study.report_dir(args.out.as_deref()).map_err(study_error)?;
     if let Some(p) = &args.study {
         crate::io::refuse_to_overwrite(&dir, &[p.as_path()])?;
     }
+    let inputs = study.input_files();
+    report::check_output_folder(&dir, &inputs).map_err(report_error)?;
     let rep = study::run(
         &study,
         &study::RunOptions {
@@ -129,7 +131,7 @@ pub fn run(args: RunArgs) -> CmdResult {
     )
     .map_err(study_error)?;
     let analysed = start.elapsed().as_secs_f64();
-    let files = report::write_report(&dir, &rep).map_err(report_error)?;
+    let files = report::write_report_with(&dir, &rep, None, &inputs).map_err(report_error)?;
     let written = start.elapsed().as_secs_f64() - analysed;
     if args.quiet {
         return Ok(());

@@ -1,17 +1,24 @@
 //! `report.md`: the same content as the HTML page, for wikis and notebooks; figures are linked
-//! as the SVG files beside it.
+//! as the SVG files beside it. Every string the report did not write itself (names, labels,
+//! notes, warnings, file names, numbers' text) goes through [`crate::format::markdown_text`],
+//! so a renderer shows it as text, never as HTML, a link, emphasis, a heading or a table.
 
-use super::{Exporter, OutputFile, Rendered, Report, ReportError, ReportTable};
+use super::{Exporter, OutputFile, Rendered, Report, ReportCell, ReportError, ReportTable};
 
 /// The Markdown exporter.
 pub(super) struct Markdown;
 
-use crate::format::markdown_cell as cell;
+use crate::format::{markdown_cell, markdown_text as text};
+
+/// A text cell, escaped.
+fn cell(s: &str) -> String {
+    text(s)
+}
 
 fn table_md(t: &ReportTable, o: &mut String) {
     o.push_str(&format!(
         "### {}\n\n| {} |\n|{}\n",
-        t.title,
+        text(&t.title),
         t.header
             .iter()
             .map(|h| cell(h))
@@ -22,18 +29,31 @@ fn table_md(t: &ReportTable, o: &mut String) {
     for row in &t.rows {
         let cells: Vec<String> = row
             .iter()
-            .map(|c| {
-                let v = cell(&c.display());
-                if v == "NO" {
-                    "**NO**".to_string()
-                } else {
-                    v
-                }
+            .map(|c| match c {
+                // The report's own word for a failed check, bold.
+                ReportCell::Text(v) if v == "NO" => "**NO**".to_string(),
+                ReportCell::Text(v) => cell(v),
+                // A number's text (digits, sign, point, exponent) holds nothing to escape.
+                ReportCell::Num(_) | ReportCell::Empty => markdown_cell(&c.display()),
             })
             .collect();
         o.push_str(&format!("| {} |\n", cells.join(" | ")));
     }
     o.push('\n');
+}
+
+/// A file name as a link destination: every byte but ASCII letters, digits, `.`, `-` and `_`
+/// percent-encoded, so no name can end the link or start another.
+fn link_destination(file: &str) -> String {
+    let mut o = String::with_capacity(file.len());
+    for b in file.bytes() {
+        if b.is_ascii_alphanumeric() || matches!(b, b'.' | b'-' | b'_') {
+            o.push(char::from(b));
+        } else {
+            o.push_str(&format!("%{b:02X}"));
+        }
+    }
+    o
 }
 
 /// The facts of how the run was made, as (name, value) pairs.
@@ -62,29 +82,33 @@ pub(super) fn run_facts(r: &Report) -> Vec<(String, String)> {
 impl Exporter for Markdown {
     fn export(&self, r: &Rendered<'_>) -> Result<Vec<OutputFile>, ReportError> {
         let rep = r.report;
-        let mut o = format!("# {}\n\n", rep.run.title);
+        let mut o = format!("# {}\n\n", text(&rep.run.title));
         if !rep.run.description.is_empty() {
-            o.push_str(&format!("{}\n\n", rep.run.description));
+            o.push_str(&format!("{}\n\n", text(&rep.run.description)));
         }
         o.push_str(&format!(
             "Response: **{}**, from {}. Design: {} ({}).\n\n> {}\n\n",
-            super::with_unit(&rep.response.name, &rep.response.unit),
-            rep.response.source,
-            rep.design.array,
-            rep.design.chosen,
-            rep.headline
+            text(&super::with_unit(&rep.response.name, &rep.response.unit)),
+            text(&rep.response.source),
+            text(&rep.design.array),
+            text(&rep.design.chosen),
+            text(&rep.headline)
         ));
         if !rep.warnings.is_empty() {
             o.push_str("## Warnings\n\n");
             for w in &rep.warnings {
-                o.push_str(&format!("- {w}\n"));
+                o.push_str(&format!("- {}\n", text(w)));
             }
             o.push('\n');
         }
         if !r.figures.is_empty() {
             o.push_str("## Figures\n\n");
             for f in &r.figures {
-                o.push_str(&format!("![{}]({})\n\n", f.caption, f.file));
+                o.push_str(&format!(
+                    "![{}]({})\n\n",
+                    text(&f.caption),
+                    link_destination(&f.file)
+                ));
             }
         }
         o.push_str("## Tables\n\n");
@@ -93,7 +117,11 @@ impl Exporter for Markdown {
         }
         for a in &rep.anova {
             if !a.pooling_note.is_empty() {
-                o.push_str(&format!("{}: {}\n\n", a.title, a.pooling_note));
+                o.push_str(&format!(
+                    "{}: {}\n\n",
+                    text(&a.title),
+                    text(&a.pooling_note)
+                ));
             }
         }
         o.push_str("## How this run was made\n\n| | |\n|---|---|\n");

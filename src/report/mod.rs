@@ -10,10 +10,14 @@ mod folder;
 mod html;
 mod json;
 mod markdown;
+mod swap;
 mod tables;
 mod types;
 
-pub use folder::{read_results, read_results_text, write_report, write_report_keeping};
+pub use folder::{
+    check_output_folder, read_results, read_results_text, redraw, write_report,
+    write_report_keeping, write_report_with, RunInput,
+};
 pub(crate) use html::CSS as HTML_CSS;
 pub use tables::{fmt_num, fmt_p, poly_text, ReportCell, ReportTable};
 pub use types::*;

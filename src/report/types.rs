@@ -42,6 +42,10 @@ pub struct Report {
     pub warnings: Vec<String>,
     /// Data behind the figures.
     pub figures: FigureData,
+    /// The files the report writer wrote into the folder (plain names): a re-run replaces
+    /// only these and keeps every other entry.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub manifest: Vec<String>,
 }
 
 /// How the run was made.

@@ -1,9 +1,96 @@
 //! Turning the study's factors and array choice into runs: which array, which column each
 //! factor takes, and every run's factor levels. Checks names and levels, pointing at the line.
+//! Also where a run writes its report ([`Study::report_dir`], never outside `reports/` unless
+//! the command line says so) and which files it reads ([`Study::input_files`]).
 
-use super::spec::{ModelRole, ResponseSource};
+use super::spec::{self, ModelRole, ResponseSource};
 use super::{Study, StudyError};
 use crate::design::{assign, catalogue};
+use std::path::{Path, PathBuf};
+
+impl Study {
+    /// The report folder of a run: `out` when the command line gives one (anywhere), else the
+    /// study's `[outputs] dir`, else `reports/NAME`. A folder from the study must stay under
+    /// `reports/` (of the working folder) also once links are followed; the name must be one
+    /// plain folder name.
+    pub fn report_dir(&self, out: Option<&Path>) -> Result<PathBuf, StudyError> {
+        if let Some(o) = out {
+            return Ok(o.to_path_buf());
+        }
+        let (key, dir) = match &self.spec.outputs.dir {
+            Some(d) => {
+                spec::check_reports_dir(d)
+                    .map_err(|why| self.key_error("outputs.dir", &format!("{d:?}"), why))?;
+                ("outputs.dir", PathBuf::from(d))
+            }
+            None => {
+                spec::check_folder_name(&self.name).map_err(|why| {
+                    let what = format!("the study name (the file stem) {:?}", self.name);
+                    self.key_error("study.name", &what, why)
+                })?;
+                ("study.name", Path::new("reports").join(&self.name))
+            }
+        };
+        let inside = match (
+            crate::io::resolved_path(Path::new("reports")),
+            crate::io::resolved_path(&dir),
+        ) {
+            (Ok(root), Ok(d)) => d.starts_with(&root) && d != root,
+            _ => false,
+        };
+        if !inside {
+            return Err(self.key_error(
+                key,
+                &format!("{:?}", dir.display().to_string()),
+                "leads out of reports/ through a link",
+            ));
+        }
+        Ok(dir)
+    }
+
+    fn key_error(&self, key: &str, value: &str, why: &str) -> StudyError {
+        StudyError::Invalid {
+            path: self.origin.clone(),
+            line: spec::key_line(&self.text, key),
+            key: key.to_string(),
+            message: format!("{value} {why}; a study writes its report under reports/ (give --out for a folder elsewhere)"),
+        }
+    }
+
+    /// The files a run of this study reads, each with the key that names it (the study file
+    /// itself as "the study file"): the report folder must not hold any of them.
+    pub fn input_files(&self) -> Vec<(String, PathBuf)> {
+        let s = &self.spec;
+        let mut v = Vec::new();
+        if !self.embedded {
+            v.push(("the study file".to_string(), self.origin.clone()));
+        }
+        let mut add = |key: &str, p: Option<&str>| {
+            if let Some(p) = p {
+                v.push((key.to_string(), self.data_path(p)));
+            }
+        };
+        add("response.data", s.response.data.as_deref());
+        add("model.params", s.model.params.as_deref());
+        if let Some(c) = &s.outputs.critical_curves {
+            add("outputs.critical_curves.ranges", c.ranges.as_deref());
+            add("outputs.critical_curves.points", c.points.as_deref());
+        }
+        if let Some(c) = &s.check {
+            if let Some(p) = &c.polynomial {
+                add("check.polynomial.series.data", Some(&p.series.data));
+            }
+            for cmp in &c.compare {
+                add("check.compare.a.data", Some(&cmp.a.data));
+                add("check.compare.b.data", Some(&cmp.b.data));
+            }
+        }
+        if let Some(map) = s.response.log.as_ref().and_then(|l| l.map.as_ref()) {
+            v.push(("response.log.map".to_string(), self.base_dir.join(map)));
+        }
+        v
+    }
+}
 
 /// A factor after checking.
 #[derive(Debug, Clone)]

@@ -370,12 +370,159 @@ pub fn line_of(text: &str, needle: &str) -> Option<usize> {
 
 /// Parses study text; errors name the file, the line and the key.
 pub fn parse(text: &str, origin: &Path) -> Result<StudySpec, StudyError> {
-    toml::from_str::<StudySpec>(text).map_err(|e| {
+    let spec = toml::from_str::<StudySpec>(text).map_err(|e| {
         let line = e.span().map(|s| line_at(text, s.start));
         StudyError::Parse {
             path: origin.to_path_buf(),
             line,
             message: e.message().trim().replace('\n', " "),
         }
-    })
+    })?;
+    let invalid = |key: &str, message: String| StudyError::Invalid {
+        path: origin.to_path_buf(),
+        line: key_line(text, key),
+        key: key.to_string(),
+        message,
+    };
+    if let Some(name) = &spec.study.name {
+        if let Err(why) = check_folder_name(name) {
+            return Err(invalid("study.name", format!("{name:?} {why}; the name becomes the report folder reports/NAME, so it must be one plain folder name")));
+        }
+    }
+    if let Some(dir) = &spec.outputs.dir {
+        if let Err(why) = check_reports_dir(dir) {
+            return Err(invalid("outputs.dir", format!("{dir:?} {why}; a study writes its report under reports/ (give --out for a folder elsewhere)")));
+        }
+    }
+    Ok(spec)
+}
+
+/// Longest study name: a report folder's name needs room for its temporary siblings.
+pub const MAX_NAME_BYTES: usize = 200;
+
+/// Checks that `name` is one plain path component: not empty, `.` or `..`, no `/` or `\`, no
+/// NUL or other control character, at most [`MAX_NAME_BYTES`] bytes. Says what is wrong.
+pub fn check_folder_name(name: &str) -> Result<(), &'static str> {
+    if name.is_empty() {
+        Err("is empty")
+    } else if name == "." || name == ".." {
+        Err("names the current or the parent folder")
+    } else if name.contains(['/', '\\']) {
+        Err("holds a path separator (/ or \\)")
+    } else if name.chars().any(char::is_control) {
+        Err("holds a control character (NUL, a line break, ...)")
+    } else if name.len() > MAX_NAME_BYTES {
+        Err("is longer than 200 bytes")
+    } else {
+        Ok(())
+    }
+}
+
+/// Checks that an `[outputs] dir` stays under `reports/` as written: relative, its first
+/// component `reports` (a leading `./` allowed), then at least one folder, each a plain name.
+pub fn check_reports_dir(dir: &str) -> Result<(), &'static str> {
+    use std::path::Component;
+    if dir.chars().any(char::is_control) || dir.contains('\\') {
+        return Err("holds a control character or a backslash");
+    }
+    let p = Path::new(dir);
+    if p.is_absolute() {
+        return Err("is an absolute path");
+    }
+    let mut parts = Vec::new();
+    for c in p.components() {
+        match c {
+            Component::CurDir => {}
+            Component::Normal(n) => parts.push(n.to_string_lossy().into_owned()),
+            _ => return Err("leaves its folder (`..`) or starts at a root"),
+        }
+    }
+    if parts.first().map(String::as_str) != Some("reports") {
+        return Err("is not under reports/");
+    }
+    if parts.len() < 2 {
+        return Err("is reports/ itself, not a folder in it");
+    }
+    if parts.iter().any(|n| check_folder_name(n).is_err()) {
+        return Err("holds a folder name that is not a plain name");
+    }
+    Ok(())
+}
+
+/// The line of `key` (`table.key`, e.g. `study.name`) in study text: the first line in the
+/// `[table]` section that assigns the key (`None` when no line does).
+pub fn key_line(text: &str, key: &str) -> Option<usize> {
+    let (table, leaf) = key.rsplit_once('.').unwrap_or(("", key));
+    let mut section = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            section = t.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            continue;
+        }
+        if section == table {
+            if let Some(rest) = t.strip_prefix(leaf) {
+                if rest.trim_start().starts_with('=') {
+                    return Some(i + 1);
+                }
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn folder_names_are_one_plain_component() {
+        for ok in ["xue2016-l9", "t6 v1.2", ".hidden", "ünïcode"] {
+            assert_eq!(check_folder_name(ok), Ok(()), "{ok}");
+        }
+        for bad in [
+            "",
+            ".",
+            "..",
+            "a/b",
+            "/abs",
+            "a\\b",
+            "a\0b",
+            "bell\u{7}",
+            "new\nline",
+        ] {
+            assert!(check_folder_name(bad).is_err(), "{bad:?}");
+        }
+        assert!(check_folder_name(&"x".repeat(201)).is_err());
+        assert!(check_folder_name(&"x".repeat(200)).is_ok());
+    }
+
+    #[test]
+    fn outputs_dirs_stay_under_reports() {
+        for ok in ["reports/a", "./reports/a/b", "reports/a/"] {
+            assert_eq!(check_reports_dir(ok), Ok(()), "{ok}");
+        }
+        for bad in [
+            "",
+            "reports",
+            "reports/",
+            "../x",
+            "/tmp/x",
+            "reports/../x",
+            "reports/a/../../x",
+            "x/reports/a",
+            "./x",
+            "reports\\..\\x",
+        ] {
+            assert!(check_reports_dir(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn key_line_finds_the_key_in_its_table() {
+        let t = "[study]\ntitle = \"name = x\"\nname   = \"n\"\n[[factor]]\nname = \"f\"\n[outputs]\ndir = \"d\"\n";
+        assert_eq!(key_line(t, "study.name"), Some(3));
+        assert_eq!(key_line(t, "outputs.dir"), Some(7));
+        assert_eq!(key_line(t, "factor.name"), Some(5));
+    }
 }
