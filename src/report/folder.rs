@@ -704,6 +704,39 @@ mod tests {
     }
 
     #[test]
+    fn a_dangling_or_looping_link_as_the_folder_is_refused_and_kept() {
+        let d = tempfile::tempdir().unwrap();
+        let dangling = d.path().join("dangling");
+        std::os::unix::fs::symlink(d.path().join("nothing"), &dangling).unwrap();
+        let looping = d.path().join("loop");
+        std::os::unix::fs::symlink("loop", &looping).unwrap();
+        for link in [&dangling, &looping] {
+            let e = write_report(link, &sample()).unwrap_err();
+            assert!(matches!(e, ReportError::FolderRefused { .. }), "{e}");
+            assert!(fs::symlink_metadata(link).unwrap().file_type().is_symlink());
+        }
+        assert!(!d.path().join("nothing").exists());
+        let e = write_report(Path::new("/"), &sample()).unwrap_err();
+        assert!(matches!(e, ReportError::FolderRefused { .. }), "{e}");
+    }
+
+    #[test]
+    fn a_link_to_a_report_folder_writes_into_the_folder_and_stays_a_link() {
+        let d = tempfile::tempdir().unwrap();
+        let real = d.path().join("real");
+        write_report(&real, &sample()).unwrap();
+        let link = d.path().join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        fs::remove_file(real.join("report.md")).unwrap();
+        write_report(&link, &sample()).unwrap();
+        assert!(real.join("report.md").is_file());
+        assert!(fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+    }
+
+    #[test]
     fn stale_names_are_recognised_only_for_their_own_folder() {
         assert_eq!(stale_pid(".rep.tmp-123-456-7", "rep"), Some(123));
         assert_eq!(stale_pid(".rep.old-9-1", "rep"), Some(9));
