@@ -417,6 +417,18 @@ fn a_study_name_must_be_one_path_component() {
     assert_eq!(left, ["table6.csv"]);
     let a = p.root.ancestors().nth(3).unwrap();
     assert!(!a.join("x").exists(), "the name climbed out of reports/");
+    // A name taken from the file stem is held to the same rule: `...toml` has the stem `..`.
+    let text = study_text("\"x\"", "table6.csv", "").replace("name = \"x\"\n", "");
+    p.study("...toml", &text);
+    for args in [
+        &["run", "...toml"][..],
+        &["run", "...toml", "--out", "elsewhere"],
+    ] {
+        let o = p.run(args);
+        assert_exit(&o, 2, "the stem ..");
+        assert!(stderr(&o).contains("study.name"), "{}", stderr(&o));
+    }
+    assert!(!p.root.join("elsewhere").exists());
     // A plain name with dots and spaces is one component and fine.
     p.study("ok.toml", &study_text("\"t6 v1.2\"", "table6.csv", ""));
     let o = p.run(&["run", "ok.toml", "--quiet"]);
@@ -564,4 +576,45 @@ fn markdown_escapes_hostile_text() {
     // a paragraph; every user | is escaped.
     assert!(md.contains("\\*\\*bold\\*\\*\\|cell"), "{md}");
     assert!(!md.contains("|---|---|\n<b>"));
+}
+
+/// Runs killed (SIGKILL) at moments spread over a whole run: after every kill the report folder
+/// is there with a whole `results.json` and a person's notes are in it or in a leftover folder
+/// of the killed run; the next run then leaves no leftover and the notes in the folder.
+#[test]
+fn killed_runs_never_lose_the_report_or_a_persons_file() {
+    let p = Project::new();
+    let s = p.study("s.toml", &study_text("\"t6\"", "table6.csv", ""));
+    let out = p.root.join("out");
+    p.run_ok(&s, &out);
+    fs::write(out.join("notes.txt"), "mine").unwrap();
+    // How long a whole run takes here, to spread the kills over it.
+    let start = Instant::now();
+    p.run_ok(&s, &out);
+    let whole = start.elapsed();
+    for i in 0..16u32 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_ricochet"))
+            .args(["run", "s.toml", "--out", "out", "--quiet"])
+            .current_dir(&p.root)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(whole * i / 12);
+        let _ = child.kill();
+        let _ = child.wait();
+        let r: Value = serde_json::from_str(&fs::read_to_string(out.join("results.json")).unwrap())
+            .unwrap_or_else(|e| panic!("kill {i}: results.json is not whole: {e}"));
+        assert!(r["manifest"].is_array(), "kill {i}");
+        let in_leftover = hidden_siblings(&out)
+            .iter()
+            .any(|h| p.root.join(h).join("notes.txt").is_file());
+        assert!(
+            out.join("notes.txt").is_file() || in_leftover,
+            "kill {i}: the notes are gone"
+        );
+    }
+    p.run_ok(&s, &out);
+    assert_eq!(hidden_siblings(&out), Vec::<String>::new());
+    assert_eq!(fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
 }

@@ -256,13 +256,22 @@ fn clean_one(stale: &Path, target: &Path, new_names: &[String]) -> std::io::Resu
     } else {
         return Ok(());
     };
+    let ours = |n: &String| {
+        (n == RESULTS || n == PART || manifest.contains(n))
+            && fs::symlink_metadata(stale.join(n)).is_ok_and(|m| m.is_file())
+    };
+    let mut names = names;
+    // A person's entries first, then the writer's files, results.json (the marker) last.
+    names.sort_by_key(|n| (ours(n), n == RESULTS));
     for n in &names {
         let p = stale.join(n);
-        let ours = n == RESULTS || n == PART || manifest.contains(n);
-        if ours && fs::symlink_metadata(&p).is_ok_and(|m| m.is_file()) {
+        if ours(n) {
             fs::remove_file(&p)?;
         } else if target.is_dir() && !new_names.contains(n) {
-            let _ = swap::rename_noreplace(&p, &target.join(n));
+            swap::rename_noreplace(&p, &target.join(n))?;
+        } else {
+            // Its name is taken in the report folder: the leftover stays, marker and all.
+            return Ok(());
         }
     }
     fs::remove_dir(stale)
@@ -320,16 +329,23 @@ fn fill_temporary(parent: &Path, name: &str, files: &[OutputFile]) -> Result<Pat
     Ok(tmp)
 }
 
-/// After the swap: removes the writer's own files from the previous folder, moves every other
-/// entry back into the report folder by rename, and removes the previous folder when empty.
+/// After the swap: moves every entry of the previous folder the writer does not own back into
+/// the report folder by rename, then removes the writer's own files, `results.json` (the
+/// marker of a leftover) last, then the emptied folder: a kill at any point leaves a folder the
+/// next run recognises and cleans.
 fn move_back(old: &Path, t: &Path, owned: &BTreeSet<String>) -> Result<(), ReportError> {
     let mut problems = Vec::new();
-    let entries = fs::read_dir(old).map_err(|e| folder_err(old, e))?;
-    for entry in entries {
-        let entry = entry.map_err(|e| folder_err(old, e))?;
-        let name = entry.file_name();
-        let from = entry.path();
-        let done = if name.to_str().is_some_and(|n| owned.contains(n)) {
+    let mut names: Vec<std::ffi::OsString> = fs::read_dir(old)
+        .map_err(|e| folder_err(old, e))?
+        .map(|e| e.map(|e| e.file_name()))
+        .collect::<Result<_, _>>()
+        .map_err(|e| folder_err(old, e))?;
+    let is_owned = |n: &std::ffi::OsStr| n.to_str().is_some_and(|n| owned.contains(n));
+    // Foreign entries first, then the writer's files, results.json last.
+    names.sort_by_key(|n| (is_owned(n), n == RESULTS));
+    for name in names {
+        let from = old.join(&name);
+        let done = if is_owned(&name) {
             fs::remove_file(&from)
         } else {
             swap::rename_noreplace(&from, &t.join(&name))

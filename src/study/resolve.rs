@@ -14,6 +14,12 @@ impl Study {
     /// `reports/` (of the working folder) also once links are followed; the name must be one
     /// plain folder name.
     pub fn report_dir(&self, out: Option<&Path>) -> Result<PathBuf, StudyError> {
+        // The name is recorded in the report whatever the folder; one taken from the file stem
+        // is checked here (a `[study] name` was checked where it was parsed).
+        spec::check_folder_name(&self.name).map_err(|why| {
+            let what = format!("the study name (the file stem) {:?}", self.name);
+            self.key_error("study.name", &what, why)
+        })?;
         if let Some(o) = out {
             return Ok(o.to_path_buf());
         }
@@ -23,13 +29,7 @@ impl Study {
                     .map_err(|why| self.key_error("outputs.dir", &format!("{d:?}"), why))?;
                 ("outputs.dir", PathBuf::from(d))
             }
-            None => {
-                spec::check_folder_name(&self.name).map_err(|why| {
-                    let what = format!("the study name (the file stem) {:?}", self.name);
-                    self.key_error("study.name", &what, why)
-                })?;
-                ("study.name", Path::new("reports").join(&self.name))
-            }
+            None => ("study.name", Path::new("reports").join(&self.name)),
         };
         let inside = match (
             crate::io::resolved_path(Path::new("reports")),
