@@ -35,6 +35,8 @@ fn table_md(t: &ReportTable, o: &mut String) {
                 ReportCell::Text(v) => cell(v),
                 // A number's text (digits, sign, point, exponent) holds nothing to escape.
                 ReportCell::Num(_) | ReportCell::Empty => markdown_cell(&c.display()),
+                // "< 0.0001": the `<` as an entity, like every `<` in report.md.
+                ReportCell::P(_) => text(&c.display()),
             })
             .collect();
         o.push_str(&format!("| {} |\n", cells.join(" | ")));
