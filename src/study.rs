@@ -7,7 +7,7 @@
 //! use ricochet::study::{self, Study};
 //! let s = Study::embedded_default();
 //! let report = study::run(&s, &study::RunOptions { jobs: None, quiet: true }).unwrap();
-//! println!("{}", report.ranking);
+//! println!("{}", report.headline);
 //! ```
 
 mod analysis;
