@@ -28,9 +28,7 @@ fn commands(readme: &str) -> Vec<(usize, String)> {
         if !in_sh {
             continue;
         }
-        let (start, mut text) = pending
-            .take()
-            .unwrap_or((i + 1, String::new()));
+        let (start, mut text) = pending.take().unwrap_or((i + 1, String::new()));
         match t.strip_suffix('\\') {
             Some(head) => {
                 text.push_str(head.trim());
@@ -64,7 +62,14 @@ fn every_readme_command_runs_against_the_shipped_files() {
     let readme = std::fs::read_to_string(repo("README.md")).unwrap();
     let all = commands(&readme);
     let tmp = tempfile::tempdir().unwrap();
-    for dir in ["datasets", "designs", "params", "tests/data", "tests/reference", "reports"] {
+    for dir in [
+        "datasets",
+        "designs",
+        "params",
+        "tests/data",
+        "tests/reference",
+        "reports",
+    ] {
         copy_tree(&repo(dir), &tmp.path().join(dir));
     }
     let bin = env!("CARGO_BIN_EXE_ricochet");
@@ -96,7 +101,8 @@ fn every_readme_command_runs_against_the_shipped_files() {
 
 #[test]
 fn continuation_lines_are_joined_and_other_blocks_ignored() {
-    let text = "x\n```sh\nricochet a \\\n    --b 1\nricochet c # note\n```\n```toml\nricochet d\n```\n";
+    let text =
+        "x\n```sh\nricochet a \\\n    --b 1\nricochet c # note\n```\n```toml\nricochet d\n```\n";
     let c = commands(text);
     assert_eq!(
         c,
