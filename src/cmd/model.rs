@@ -101,6 +101,10 @@ pub struct CalibrateArgs {
     /// Cap on objective evaluations (at least 1; the simplex may finish the step it is in).
     #[arg(long, default_value_t = 60, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_evaluations: u64,
+    /// Fit depths with the angles: add Li & Chen's closed-form depths (four noses, 300-1000 m/s)
+    /// and Forrestal's measured shot at normal incidence to the objective (10 % counts as 3 deg).
+    #[arg(long)]
+    pub joint: bool,
     /// Output format of the residual table.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -319,8 +323,20 @@ fn run_calibrate(a: CalibrateArgs) -> CmdResult {
         std::env::args().skip(1).collect::<Vec<_>>().join(" ")
     );
     let t0 = Instant::now();
-    let cal = calibrate::calibrate(&data, &start, &a.fit, a.max_evaluations as usize, &command)
-        .map_err(model_err)?;
+    let depths = if a.joint {
+        calibrate::depth_targets().map_err(model_err)?
+    } else {
+        Vec::new()
+    };
+    let cal = calibrate::calibrate_joint(
+        &data,
+        &depths,
+        &start,
+        &a.fit,
+        a.max_evaluations as usize,
+        &command,
+    )
+    .map_err(model_err)?;
     if cal.rms_deg >= cal.start_rms_deg - 1e-9 {
         eprintln!(
             "warning: the fit found nothing better than its start (RMS {:.2} deg): the fitted \

@@ -166,6 +166,7 @@ pub fn echo(p: &Projectile, t: &Target, prm: &ModelParams) -> Vec<(&'static str,
         ("target_thickness_m", json!(t.thickness_m)),
         ("friction", json!(t.friction)),
         ("free_surface", json!(prm.free_surface)),
+        ("deformation", json!(prm.deformation)),
         ("yaw_deg", json!(prm.yaw_deg)),
         ("params", json!(prm.name)),
     ]
@@ -287,6 +288,7 @@ pub fn run(args: SimulateArgs) -> CmdResult {
         ("final_yaw_deg", json!(shot.final_yaw_deg)),
         ("final_pitch_deg", json!(shot.final_pitch_deg)),
         ("duration_s", json!(shot.duration_s)),
+        ("eroded_mass_kg", json!(shot.eroded_mass_kg)),
         ("steps", json!(shot.steps)),
     ];
     rows.extend(echo(&p, &t, &prm));

@@ -3,6 +3,9 @@
 //! squared angle residuals, each parameter mapped to [0, 1] over its bounds and clamped there.
 //! The objective is piecewise smooth (the bisection tolerance quantises each angle), which a
 //! derivative-free simplex tolerates. Also reads the measured-angle CSV (the anchors format).
+//! A joint calibration ([`calibrate_joint`]) adds depths of penetration at normal incidence to the
+//! same objective ([`depth_targets`]: Li & Chen's closed form and Forrestal's measured shot), so
+//! that one set gives both the critical angles and the depths.
 
 use super::critical::search;
 use super::discrepancy::Discrepancy;
@@ -10,7 +13,7 @@ use super::geometry::{Nose, Projectile, ProjectileSpec};
 use super::material::Material;
 use super::params::{ModelParams, Provenance, Residual, FITTABLE};
 use super::target::{forrestal_s, Target, C40_DENSITY_KG_M3, C40_FC_PA};
-use super::trajectory::Prepared;
+use super::trajectory::{Mode, Prepared};
 use super::ModelError;
 use rayon::prelude::*;
 use std::path::Path;
@@ -207,6 +210,103 @@ pub fn model_angles(
             Ok(search(&prep, m.velocity_m_s)?
                 .critical_obliquity_deg
                 .unwrap_or(90.0))
+        })
+        .collect()
+}
+
+/// A depth of penetration at normal incidence that a joint calibration fits with the angles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepthTarget {
+    /// What the depth is (source and shot).
+    pub label: String,
+    /// Projectile spec.
+    pub spec: ProjectileSpec,
+    /// Target.
+    pub target: Target,
+    /// Impact velocity, m/s.
+    pub velocity_m_s: f64,
+    /// Target depth, m.
+    pub depth_m: f64,
+}
+
+/// Weight of a depth residual in a joint calibration, deg per unit relative error: a depth 10 %
+/// off counts as a critical angle 3 deg off, the two tolerances issue 12 sets (depths within
+/// 10 %, Table 1 within 3 deg RMS).
+pub const DEPTH_WEIGHT_DEG: f64 = 30.0;
+
+/// Li & Chen (2003, IJIE 28:93) closed-form depth of a rigid projectile at normal incidence, m:
+/// X/d = (2/pi) N ln[(1 + I/N) / (1 + k pi / (4N))] + k when that exceeds the crater depth k,
+/// else sqrt[(4 k I / pi) (1 + k pi / (4N)) / (1 + I/N)], with I = M V^2 / (S fc d^3),
+/// N = M / (N* rho d^3) and k = 0.707 + H/d (friction neglected).
+pub fn li_chen_depth_m(p: &Projectile, t: &Target, velocity_m_s: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let d = p.diameter_m;
+    let i = p.mass_kg * velocity_m_s * velocity_m_s / (t.s * t.fc_pa * d.powi(3));
+    let n = p.mass_kg / (p.nose.nstar_closed_form() * t.density_kg_m3 * d.powi(3));
+    let k = 0.707 + p.nose.length_calibres();
+    let deep = (2.0 / pi) * n * ((1.0 + i / n) / (1.0 + k * pi / (4.0 * n))).ln() + k;
+    let xd = if deep > k {
+        deep
+    } else {
+        ((4.0 * k * i / pi) * (1.0 + k * pi / (4.0 * n)) / (1.0 + i / n)).sqrt()
+    };
+    xd * d
+}
+
+/// Issue 12's depth targets: Li & Chen's closed form for the paper's four 10 mm, 80 g steel
+/// bodies into C40 at 300, 600 and 1000 m/s, and Forrestal et al.'s (1994, IJIE 15:395) shot 14
+/// as tabulated by Li & Chen 2003 Table 2 (0.906 kg, 26.9 mm, CRH 2, 277 m/s into fc 35.2 MPa,
+/// 2370 kg/m^3, S 12): 173 mm measured.
+pub fn depth_targets() -> Result<Vec<DepthTarget>, ModelError> {
+    let mut out = Vec::new();
+    for nose in ["flat", "hemispherical", "ogive", "conical"] {
+        let spec = ProjectileSpec::paper(Nose::from_name(nose)?);
+        let p = Projectile::new(&spec)?;
+        let t = Target::c40();
+        for v in [300.0, 600.0, 1000.0] {
+            out.push(DepthTarget {
+                label: format!("Li & Chen closed form, {nose} at {v} m/s"),
+                depth_m: li_chen_depth_m(&p, &t, v),
+                spec: spec.clone(),
+                target: t.clone(),
+                velocity_m_s: v,
+            });
+        }
+    }
+    let spec = ProjectileSpec {
+        diameter_m: 0.0269,
+        mass_kg: Some(0.906),
+        ..ProjectileSpec::paper(Nose::Ogive { crh: 2.0 })
+    };
+    out.push(DepthTarget {
+        label: "Forrestal et al. 1994 shot 14 (measured)".into(),
+        spec,
+        target: Target {
+            s: 12.0,
+            ..Target::new(35.2e6, 2370.0)
+        },
+        velocity_m_s: 277.0,
+        depth_m: 0.173,
+    });
+    Ok(out)
+}
+
+/// Model depths at normal incidence for the targets with `params` and an optional friction.
+pub fn model_depths(
+    targets: &[DepthTarget],
+    params: &ModelParams,
+    friction: Option<f64>,
+) -> Result<Vec<f64>, ModelError> {
+    targets
+        .par_iter()
+        .map(|d| {
+            let p = Projectile::new(&d.spec)?;
+            let mut t = d.target.clone();
+            if let Some(mu) = friction {
+                t.friction = mu;
+            }
+            let prep = Prepared::new(&p, &t, params)?;
+            Ok(prep.shot(d.velocity_m_s, 0.0, Mode::Full, None)?.depth_m)
         })
         .collect()
 }
@@ -430,6 +530,19 @@ pub fn calibrate(
     max_evaluations: usize,
     command: &str,
 ) -> Result<Calibration, ModelError> {
+    calibrate_joint(data, &[], start, names, max_evaluations, command)
+}
+
+/// [`calibrate`] with depths at normal incidence in the same objective: the sum of squared angle
+/// residuals (deg) plus, for each depth, ([`DEPTH_WEIGHT_DEG`] x the relative depth error)^2.
+pub fn calibrate_joint(
+    data: &[Measurement],
+    depths: &[DepthTarget],
+    start: &ModelParams,
+    names: &[String],
+    max_evaluations: usize,
+    command: &str,
+) -> Result<Calibration, ModelError> {
     let scaling = Scaling {
         start,
         names,
@@ -439,17 +552,40 @@ pub fn calibrate(
     let objective = |u: &[f64]| -> Result<f64, ModelError> {
         let (p, mu) = scaling.apply(u);
         let angles = model_angles(data, &p, mu)?;
+        let z = model_depths(depths, &p, mu)?;
+        let depth_sq: f64 = z
+            .iter()
+            .zip(depths)
+            .map(|(z, d)| (DEPTH_WEIGHT_DEG * (z / d.depth_m - 1.0)).powi(2))
+            .sum();
         Ok(angles
             .iter()
             .zip(data)
             .map(|(a, m)| (a - m.critical_deg).powi(2))
-            .sum())
+            .sum::<f64>()
+            + depth_sq)
     };
     let fit = nelder_mead(objective, scaling.start_point(), max_evaluations)?;
-    let start_rms_deg = (fit.start_value / data.len().max(1) as f64).sqrt();
+    let start_rms_deg = (fit.start_value / (data.len() + depths.len()).max(1) as f64).sqrt();
     let (mut params, friction) = scaling.apply(&fit.best);
     let angles = model_angles(data, &params, friction)?;
     let (residuals, rms) = residuals(data, &angles);
+    let z = model_depths(depths, &params, friction)?;
+    let worst_depth = z
+        .iter()
+        .zip(depths)
+        .map(|(z, d)| (z / d.depth_m - 1.0).abs())
+        .fold(0.0, f64::max);
+    let joint = if depths.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " plus {} normal-incidence depths (Li & Chen's closed form, Forrestal's shot), each \
+             weighted {DEPTH_WEIGHT_DEG} deg per unit relative error (worst {:.1} % off)",
+            depths.len(),
+            100.0 * worst_depth
+        )
+    };
     // The discrepancy is refitted on the new physics angles (the start set's priors kept).
     params.discrepancy = Some(Discrepancy {
         data: residuals.clone(),
@@ -458,7 +594,7 @@ pub fn calibrate(
     params.provenance = Provenance {
         command: command.to_string(),
         method: format!(
-            "Nelder-Mead (1, 2, 1/2, 1/2) on the sum of squared critical-angle residuals, \
+            "Nelder-Mead (1, 2, 1/2, 1/2) on the sum of squared critical-angle residuals{joint}, \
              parameters scaled to their bounds, {} evaluations",
             fit.evaluations
         ),

@@ -2,13 +2,17 @@
 //! it, a cavity-expansion normal stress (Forrestal S fc + B rho v_n^2, or the paper's lambda form),
 //! reduced near the free surface (none / ramp / spalled layer / the paper's reflection form),
 //! switched on smoothly in depth and in normal velocity, plus regularised Coulomb friction. Sums
-//! force and moment on the body. With a [`Tunnel`] (`shank_contact = "tunnel"`) a shank element is
+//! force and moment on the body, and with an eroding projectile (`deformation = "eroding"`) the
+//! rate of mass loss: where the target's stress exceeds the projectile's flow stress the element
+//! erodes and bears Tate's interface stress instead (see [`ForceLaw::contact`]). With a [`Tunnel`] (`shank_contact = "tunnel"`) a shank element is
 //! loaded only by how far it lies outside the tunnel cut by the nose. The evaluation allocates
 //! nothing.
 
 use super::geometry::Projectile;
 pub use super::params::LI_CHEN_ELEMENT_RAMP_CALIBRES;
-use super::params::{FreeSurface, ModelParams, SpallVelocityLaw, StressLaw};
+use super::params::{
+    Deformation, FreeSurface, ModelParams, SpallObliquityLaw, SpallVelocityLaw, StressLaw,
+};
 pub use super::smooth::smoothstep;
 use super::surface::{Ring, Surface};
 use super::target::Target;
@@ -57,6 +61,11 @@ pub struct ForceLaw {
     thickness: f64,
     inv_half_pulse: f64,
     poisson: f64,
+    crater: bool,
+    erode: bool,
+    flow_stress_pa: f64,
+    half_rho_p: f64,
+    rho_p: f64,
 }
 
 /// Half the pulse length of `free_surface = "reflection"` at an impact velocity, m: the depth
@@ -105,7 +114,7 @@ pub fn li_chen_k(p: &Projectile) -> f64 {
 }
 
 /// Depth of the spalled layer at a given obliquity and impact velocity, m:
-/// h0 / cos(obliquity) (paper eq. 5) when scaled, times the velocity law's factor (see
+/// h0 / cos(obliquity) (paper eq. 5) or h0 tan(obliquity) when scaled, times the velocity law's factor (see
 /// [`spall_velocity_factor`]), capped at `spall_depth_max_calibres`.
 pub fn spall_layer_depth_m(
     p: &Projectile,
@@ -117,7 +126,11 @@ pub fn spall_layer_depth_m(
     let d = p.diameter_m;
     let mut h = params.spall_depth_calibres * d;
     if params.spall_scale_with_obliquity {
-        h /= obliquity_deg.to_radians().cos().max(1e-9);
+        let a = obliquity_deg.to_radians();
+        match params.spall_obliquity_law {
+            SpallObliquityLaw::Secant => h /= a.cos().max(1e-9),
+            SpallObliquityLaw::Tangent => h *= a.tan(),
+        }
     }
     h *= spall_velocity_factor(t, params, velocity_m_s);
     h.min(params.spall_depth_max_calibres * d)
@@ -179,7 +192,52 @@ impl ForceLaw {
             thickness: t.thickness_m.unwrap_or(f64::INFINITY),
             inv_half_pulse: 1.0 / reflection_relief_depth_m(p, t, params, velocity_m_s).max(1e-12),
             poisson: t.poisson,
+            crater: params.spall_crater_ramp,
+            erode: params.deformation == Deformation::Eroding,
+            flow_stress_pa: p.material.yield_strength_pa,
+            half_rho_p: 0.5 * p.material.density_kg_m3,
+            rho_p: p.material.density_kg_m3,
         }
+    }
+
+    /// Contact stress on an element and the speed at which its surface erodes, (Pa, m/s), for a
+    /// target stress `sigma_t` = `r` + `k` v_n^2 at normal velocity `vn` (`r` the static part,
+    /// `k` the inertial coefficient, both with their free-surface factors).
+    ///
+    /// A rigid projectile (or a stress at or below the projectile's flow stress Y) bears
+    /// `sigma_t` and does not erode. Above Y the element erodes as in Tate (1967, J Mech Phys
+    /// Solids 15:387) and Alekseevskii (1966): the interface moves into the target at u = v_n - w
+    /// and the eroding surface recedes at w, with Y + rho_p w^2 / 2 = r + k u^2 (Bernoulli across
+    /// the interface, the target's resistance being the cavity-expansion stress at u, as in the
+    /// eroding-rod models of Rosenberg & Dekel, Terminal Ballistics, ch. 4). With A = rho_p / 2 - k,
+    /// B = 2 k v_n, C = Y - sigma_t < 0 this is A w^2 + B w + C = 0, whose smaller positive root
+    /// is w = -2C / (B + sqrt(B^2 - 4AC)) (written so that A may be 0 or negative). When even
+    /// the hydrodynamic pressure Y + rho_p v_n^2 / 2 does not exceed the static resistance `r`, the
+    /// interface stands (u = 0) and the whole normal velocity erodes.
+    #[inline(always)]
+    pub fn contact(&self, sigma_t: f64, r: f64, k: f64, vn: f64) -> (f64, f64) {
+        let y = self.flow_stress_pa;
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !self.erode || !(sigma_t > y) {
+            return (sigma_t, 0.0);
+        }
+        let hydro = y + self.half_rho_p * vn * vn;
+        if hydro <= r {
+            return (hydro, vn);
+        }
+        let a = self.half_rho_p - k;
+        let b = 2.0 * k * vn;
+        let c = y - sigma_t;
+        let disc = (b * b - 4.0 * a * c).max(0.0);
+        let w = (-2.0 * c / (b + disc.sqrt())).min(vn).max(0.0);
+        (y + self.half_rho_p * w * w, w)
+    }
+
+    /// The inertial coefficient k of the target stress r + k v_n^2 (Forrestal: B rho; the
+    /// lambda law is not of that form and is refused with erosion by the parameter check).
+    #[inline(always)]
+    fn inertial_coefficient(&self) -> f64 {
+        self.b * self.rho
     }
 
     /// Factor of the paper's reflection form on an element at depth `z` whose outward normal has
@@ -229,7 +287,11 @@ impl ForceLaw {
                 1.0,
             ),
             FreeSurface::Spall => {
-                let g = smoothstep(z * self.inv_z_switch) * smoothstep(zb * self.inv_z_switch);
+                let g = if self.crater {
+                    (z * self.inv_ramp_depth).min(1.0) * (zb * self.inv_ramp_depth).min(1.0)
+                } else {
+                    smoothstep(z * self.inv_z_switch) * smoothstep(zb * self.inv_z_switch)
+                };
                 if self.layer_depth <= 0.0 {
                     return (g, 1.0, 1.0);
                 }
@@ -251,7 +313,10 @@ impl ForceLaw {
     /// element out of the target or moving out of it contributes -0, which leaves a sum
     /// unchanged) and added in element order, so the sums are those of the element-by-element
     /// loop to the last bit.
-    pub fn eval(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
+    ///
+    /// Returns [Fx, Fy, Mz, dm/dt] (N, N, N m, kg/s; dm/dt <= 0 is the eroded mass rate, 0 for a
+    /// rigid body). `s` holds at least x, y, vx, vy, phi, omega (a 7-component state also works).
+    pub fn eval(&self, surf: &Surface, s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
@@ -267,18 +332,18 @@ impl ForceLaw {
     /// the same bits as on any other CPU. (AVX-512 was measured slower here.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx")]
-    unsafe fn eval_avx2(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
+    unsafe fn eval_avx2(&self, surf: &Surface, s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
         self.eval_generic(surf, s, tunnel)
     }
 
     /// [`ForceLaw::eval`] for any CPU (inlined into the AVX2 version).
     #[inline(always)]
-    fn eval_generic(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
+    fn eval_generic(&self, surf: &Surface, s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
         let (y, vx, vy, phi, om) = (s[1], s[2], s[3], s[4], s[5]);
         let head = tunnel.map(|t| t.head(s));
         let (sn, c) = phi.sin_cos();
         let ac = c.abs();
-        let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
+        let (mut fx, mut fy, mut mz, mut dm) = (0.0, 0.0, 0.0, 0.0);
         let inv_veps = 1.0 / self.v_eps;
         let veps2 = self.v_eps * self.v_eps;
         for ring in &surf.rings {
@@ -289,7 +354,8 @@ impl ForceLaw {
             }
             if let (Some(t), Some(h)) = (tunnel, head) {
                 if !ring.nose {
-                    [fx, fy, mz] = self.element_ring(surf, ring, s, Some((t, &h)), [fx, fy, mz]);
+                    [fx, fy, mz, dm] =
+                        self.element_ring(surf, ring, s, Some((t, &h)), [fx, fy, mz, dm]);
                     continue;
                 }
             }
@@ -333,15 +399,16 @@ impl ForceLaw {
                         fx += out[0][l];
                         fy += out[1][l];
                         mz += out[2][l];
+                        dm += out[3][l];
                     }
                 }
                 i += n;
             }
         }
-        [fx, fy, mz]
+        [fx, fy, mz, dm]
     }
 
-    /// Contributions (force x, force y, moment) of up to [`LANES`] elements of one ring, and
+    /// Contributions (force x, force y, moment, mass rate) of up to [`LANES`] elements of one ring, and
     /// which of them bear (among the first `n`: inside the target, moving into it, not switched
     /// off). Written as passes over the lanes with no branch inside a pass, so each vectorises.
     #[inline(always)]
@@ -352,7 +419,7 @@ impl ForceLaw {
         nt: &[f64; LANES],
         nz: &[f64; LANES],
         n: usize,
-    ) -> ([[f64; LANES]; 3], [bool; LANES]) {
+    ) -> ([[f64; LANES]; 4], [bool; LANES]) {
         let mut ry = [0.0; LANES];
         let mut yi = [0.0; LANES];
         let mut rx = [0.0; LANES];
@@ -387,10 +454,19 @@ impl ForceLaw {
             }
         }
         let mut w = [0.0; LANES];
+        let mut er = [0.0; LANES];
+        let kin = self.inertial_coefficient();
         for l in 0..LANES {
             let stat = k.static_pa * smoothstep(vn[l] * k.inv_veps) * g_s[l];
             let dynm = self.dynamic_pa(vn[l]) * g_d[l];
-            w[l] = g[l] * (stat + dynm) * k.area;
+            let (sigma, we) = self.contact(
+                g[l] * (stat + dynm),
+                g[l] * stat,
+                g[l] * kin * g_d[l],
+                vn[l],
+            );
+            w[l] = sigma * k.area;
+            er[l] = -self.rho_p * we * k.area;
         }
         let mut ex = [0.0; LANES];
         let mut ey = [0.0; LANES];
@@ -408,7 +484,7 @@ impl ForceLaw {
                 ey[l] -= kf * ty;
             }
         }
-        let mut out = [[0.0; LANES]; 3];
+        let mut out = [[0.0; LANES]; 4];
         let mut bears = [false; LANES];
         for l in 0..LANES {
             // The element-by-element loop's skips, negated as they are written there, so that a
@@ -423,6 +499,7 @@ impl ForceLaw {
             out[0][l] = ex[l];
             out[1][l] = ey[l];
             out[2][l] = rx[l] * ey[l] - ry[l] * ex[l];
+            out[3][l] = er[l];
         }
         (out, bears)
     }
@@ -442,11 +519,21 @@ impl ForceLaw {
             | FreeSurface::Spall
             | FreeSurface::Reflection
             | FreeSurface::Cover => {
-                for l in 0..LANES {
-                    let z = -yi[l];
-                    g[l] = smoothstep(z * self.inv_z_switch);
-                    if SLAB {
-                        g[l] *= smoothstep((self.thickness - z) * self.inv_z_switch);
+                if self.crater && self.mode == FreeSurface::Spall {
+                    for l in 0..LANES {
+                        let z = -yi[l];
+                        g[l] = (z * self.inv_ramp_depth).min(1.0);
+                        if SLAB {
+                            g[l] *= ((self.thickness - z) * self.inv_ramp_depth).min(1.0);
+                        }
+                    }
+                } else {
+                    for l in 0..LANES {
+                        let z = -yi[l];
+                        g[l] = smoothstep(z * self.inv_z_switch);
+                        if SLAB {
+                            g[l] *= smoothstep((self.thickness - z) * self.inv_z_switch);
+                        }
                     }
                 }
                 if self.mode == FreeSurface::Spall && self.layer_depth > 0.0 {
@@ -490,10 +577,10 @@ impl ForceLaw {
         &self,
         surf: &Surface,
         ring: &Ring,
-        s: &[f64; 6],
+        s: &[f64],
         tube: Option<(&Tunnel, &Head)>,
-        mut acc: [f64; 3],
-    ) -> [f64; 3] {
+        mut acc: [f64; 4],
+    ) -> [f64; 4] {
         let (x, y, vx, vy, phi, om) = (s[0], s[1], s[2], s[3], s[4], s[5]);
         let (sn, c) = phi.sin_cos();
         let inv_veps = 1.0 / self.v_eps;
@@ -543,7 +630,9 @@ impl ForceLaw {
             }
             let stat = self.sfc * surf.static_factor[i] * smoothstep(vn * inv_veps) * g_s;
             let dynm = self.dynamic_pa(vn) * g_d;
-            let w = g * (stat + dynm) * surf.area[i];
+            let kin = self.inertial_coefficient() * g_d;
+            let (sigma, we) = self.contact(g * (stat + dynm), g * stat, g * kin, vn);
+            let w = sigma * surf.area[i];
             let mut ex = -w * nx;
             let mut ey = -w * ny;
             if self.mu > 0.0 {
@@ -557,6 +646,7 @@ impl ForceLaw {
             acc[0] += ex;
             acc[1] += ey;
             acc[2] += rx * ey - ry * ex;
+            acc[3] += -self.rho_p * we * surf.area[i];
         }
         acc
     }
@@ -566,12 +656,12 @@ impl ForceLaw {
 impl ForceLaw {
     /// The force law element by element, as first written: the reference that
     /// [`ForceLaw::eval`] must match to the last bit.
-    fn eval_reference(&self, surf: &Surface, s: &[f64; 6], tunnel: Option<&Tunnel>) -> [f64; 3] {
+    fn eval_reference(&self, surf: &Surface, s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
         let (y, phi) = (s[1], s[4]);
         let head = tunnel.map(|t| t.head(s));
         let (sn, c) = phi.sin_cos();
         let ac = c.abs();
-        let mut acc = [0.0; 3];
+        let mut acc = [0.0; 4];
         for ring in &surf.rings {
             let yc = y + ring.xa * sn;
             let half = ring.r * ac;
@@ -615,6 +705,61 @@ mod tests {
         let mut shank = prep.surface.clone();
         shank.rings.retain(|r| !r.nose);
         (prep, law, tunnel, shank)
+    }
+
+    /// Tate's interface on the paper's steel flat face at v_n = 1000 m/s in C40, by hand:
+    /// r = S fc = 11.1035 x 40 MPa = 444.14 MPa, k = B rho = 2400, rho_p = 7850, Y = 1500 MPa.
+    /// A = 3925 - 2400 = 1525, B = 4.8e6, C = 1500e6 - (444.14e6 + 2.4e9) = -1344.14e6;
+    /// B^2 - 4AC = 2.304e13 + 8.19925e12 = 3.12393e13, root 5.58921e6;
+    /// w = 2688.28e6 / 10.38921e6 = 258.757 m/s; stress Y + 3925 w^2 = 1762.8 MPa, which is also
+    /// r + k (1000 - w)^2 = 444.14 + 2400 x 741.243^2 / 1e6 = 1762.8 MPa.
+    #[test]
+    fn tate_interface_of_an_eroding_flat_face_by_hand() {
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::Flat)).unwrap();
+        let t = Target::c40();
+        let prm = ModelParams {
+            deformation: Deformation::Eroding,
+            ..ModelParams::uncalibrated()
+        };
+        let law = ForceLaw::new(&p, &t, &prm, 0.0, 1000.0);
+        let r = t.s * t.fc_pa;
+        let (sigma, w) = law.contact(r + 2400.0 * 1e6, r, 2400.0, 1000.0);
+        assert!((w - 258.757).abs() < 2e-3, "{w}");
+        assert!((sigma / 1762.8e6 - 1.0).abs() < 1e-4, "{sigma}");
+        assert!((sigma - (r + 2400.0 * (1000.0 - w).powi(2))).abs() < 1e-3 * 1e6);
+        // At or below the flow stress nothing erodes; a rigid body bears the target stress.
+        assert_eq!(law.contact(1.4e9, r, 2400.0, 600.0), (1.4e9, 0.0));
+        let rigid = ForceLaw::new(&p, &t, &ModelParams::uncalibrated(), 0.0, 1000.0);
+        assert_eq!(rigid.contact(2.8e9, r, 2400.0, 1000.0), (2.8e9, 0.0));
+        // A static resistance above even the hydrodynamic pressure: the interface stands still.
+        let (sigma, w) = law.contact(3e9, 2.9e9, 2400.0, 100.0);
+        assert_eq!(w, 100.0);
+        assert!((sigma - (1.5e9 + 3925.0 * 1e4)).abs() < 1.0);
+    }
+
+    #[test]
+    fn an_eroding_body_loses_mass_where_a_rigid_one_does_not() {
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::Flat)).unwrap();
+        let shot = |deformation| {
+            let prm = ModelParams {
+                deformation,
+                free_surface: FreeSurface::Ramp,
+                ..ModelParams::uncalibrated()
+            };
+            Prepared::new(&p, &Target::c40(), &prm)
+                .unwrap()
+                .shot(1000.0, 0.0, crate::model::Mode::Full, None)
+                .unwrap()
+        };
+        let (rigid, eroding) = (shot(Deformation::Rigid), shot(Deformation::Eroding));
+        assert_eq!(rigid.eroded_mass_kg, 0.0);
+        // Some grams lost (the face bears above 1500 MPa until the speed falls to ~660 m/s) and
+        // a shallower hole than the rigid body's.
+        assert!(
+            eroding.eroded_mass_kg > 1e-3 && eroding.eroded_mass_kg < 0.04,
+            "{eroding:?}"
+        );
+        assert!(eroding.depth_m < rigid.depth_m, "{eroding:?} vs {rigid:?}");
     }
 
     #[test]
@@ -752,7 +897,7 @@ mod tests {
         tunnel.push(&[0.1 - xs, -1.0, 800.0, 0.0, 0.0, 0.0]);
         let e = 1f64.to_radians();
         let s = [0.1 - xs * e.cos(), -1.0 - xs * e.sin(), 800.0, 0.0, e, 0.0];
-        assert_eq!(law.eval(&shank, &s, Some(&tunnel)), [0.0, 0.0, 0.0]);
+        assert_eq!(law.eval(&shank, &s, Some(&tunnel)), [0.0; 4]);
         assert!(law.eval(&shank, &s, None)[1] > 100.0);
     }
 
@@ -793,55 +938,61 @@ mod tests {
                     ShankContact::Surface,
                 ),
             ] {
-                let prm = ModelParams {
-                    free_surface,
-                    stress_law: law,
-                    shank_contact: contact,
-                    ..ModelParams::default_calibrated()
-                };
-                for (thickness_m, friction) in [(None, 0.1), (Some(0.12), 0.0)] {
-                    let target = Target {
-                        thickness_m,
-                        friction,
-                        ..Target::c40()
+                for deformation in [Deformation::Rigid, Deformation::Eroding] {
+                    if deformation == Deformation::Eroding && law != StressLaw::Forrestal {
+                        continue;
+                    }
+                    let prm = ModelParams {
+                        free_surface,
+                        stress_law: law,
+                        shank_contact: contact,
+                        deformation,
+                        ..ModelParams::default_calibrated()
                     };
-                    let prep = Prepared::new(&p, &target, &prm).unwrap();
-                    let mut rec = Vec::new();
-                    prep.shot(900.0, 60.0, crate::model::Mode::Full, Some(&mut rec))
-                        .unwrap();
-                    let law = ForceLaw::new(&p, &prep.target, &prm, 60.0, 900.0);
-                    let mut tunnel = prep.tunnel();
-                    for (k, pt) in rec.iter().enumerate() {
-                        let om = [0.0, 300.0, -2000.0][k % 3];
-                        let s = [
-                            pt.cg_x_m,
-                            pt.cg_y_m,
-                            pt.vx_m_s,
-                            pt.vy_m_s,
-                            pt.pitch_deg.to_radians(),
-                            om,
-                        ];
-                        let t = if contact == ShankContact::Tunnel {
-                            if k == 0 {
-                                tunnel.start(&s, 2.0 * p.length_m);
-                            } else {
-                                tunnel.push(&s);
-                            }
-                            Some(&tunnel)
-                        } else {
-                            None
+                    for (thickness_m, friction) in [(None, 0.1), (Some(0.12), 0.0)] {
+                        let target = Target {
+                            thickness_m,
+                            friction,
+                            ..Target::c40()
                         };
-                        let fast = law.eval(&prep.surface, &s, t);
-                        let slow = law.eval_reference(&prep.surface, &s, t);
-                        let bits = |f: [f64; 3]| f.map(f64::to_bits);
-                        assert_eq!(bits(fast), bits(slow), "{nose} {free_surface:?} {s:?}");
-                        assert_eq!(bits(law.eval_generic(&prep.surface, &s, t)), bits(slow));
-                        cases += 1;
+                        let prep = Prepared::new(&p, &target, &prm).unwrap();
+                        let mut rec = Vec::new();
+                        prep.shot(900.0, 60.0, crate::model::Mode::Full, Some(&mut rec))
+                            .unwrap();
+                        let law = ForceLaw::new(&p, &prep.target, &prm, 60.0, 900.0);
+                        let mut tunnel = prep.tunnel();
+                        for (k, pt) in rec.iter().enumerate() {
+                            let om = [0.0, 300.0, -2000.0][k % 3];
+                            let s = [
+                                pt.cg_x_m,
+                                pt.cg_y_m,
+                                pt.vx_m_s,
+                                pt.vy_m_s,
+                                pt.pitch_deg.to_radians(),
+                                om,
+                            ];
+                            let t = if contact == ShankContact::Tunnel {
+                                if k == 0 {
+                                    tunnel.start(&s, 2.0 * p.length_m);
+                                } else {
+                                    tunnel.push(&s);
+                                }
+                                Some(&tunnel)
+                            } else {
+                                None
+                            };
+                            let fast = law.eval(&prep.surface, &s, t);
+                            let slow = law.eval_reference(&prep.surface, &s, t);
+                            let bits = |f: [f64; 4]| f.map(f64::to_bits);
+                            assert_eq!(bits(fast), bits(slow), "{nose} {free_surface:?} {s:?}");
+                            assert_eq!(bits(law.eval_generic(&prep.surface, &s, t)), bits(slow));
+                            cases += 1;
+                        }
                     }
                 }
             }
         }
-        assert!(cases > 500, "{cases}");
+        assert!(cases > 1000, "{cases}");
     }
 
     /// R = -1 at normal and grazing incidence, |R| <= 1 between. Hand check at nu = 0.25,

@@ -1,12 +1,13 @@
-//! Adaptive Dormand-Prince 5(4) integrator for a 6-dimensional state, with per-component absolute
+//! Adaptive Dormand-Prince 5(4) integrator for a 7-dimensional state, with per-component absolute
 //! tolerances, a largest step, FSAL reuse and cubic Hermite interpolation for locating events.
 //! The stepper advances one accepted step at a time; the driver (see `trajectory`) loops, checks
 //! events and stops (the argmin split of step function and executor).
 
 use super::ModelError;
 
-/// State dimension: x, y, vx, vy, phi, omega.
-pub const DIM: usize = 6;
+/// State dimension: x, y, vx, vy, phi, omega and the mass left as a fraction of the initial
+/// mass (1 for a rigid body; it falls when the nose erodes).
+pub const DIM: usize = 7;
 /// A state vector.
 pub type State = [f64; DIM];
 
@@ -231,15 +232,15 @@ mod tests {
     #[test]
     fn harmonic_oscillator_to_tolerance() {
         // x'' = -x from x = 1, v = 0: x(t) = cos t. Components 0/2 carry the oscillator.
-        let mut rhs = |s: &State| -> State { [s[2], 0.0, -s[0], 0.0, 0.0, 0.0] };
+        let mut rhs = |s: &State| -> State { [s[2], 0.0, -s[0], 0.0, 0.0, 0.0, 0.0] };
         let mut dp = DormandPrince::new(
             &mut rhs,
             0.0,
-            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
             1e-3,
             0.1,
             1e-9,
-            [1e-12; 6],
+            [1e-12; DIM],
         );
         while dp.t < 10.0 {
             dp.step(&mut rhs).unwrap();
@@ -257,15 +258,15 @@ mod tests {
     #[test]
     fn event_location_on_interpolant() {
         // x' = 1 from -0.3: zero crossing at t = 0.3.
-        let mut rhs = |_: &State| -> State { [1.0, 0.0, 0.0, 0.0, 0.0, 0.0] };
+        let mut rhs = |_: &State| -> State { [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] };
         let mut dp = DormandPrince::new(
             &mut rhs,
             0.0,
-            [-0.3, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [-0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
             1.0,
             1.0,
             1e-9,
-            [1e-12; 6],
+            [1e-12; DIM],
         );
         let st = dp.step(&mut rhs).unwrap();
         let tz = st.locate(|s| s[0]);

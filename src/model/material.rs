@@ -11,7 +11,8 @@ pub struct Material {
     pub name: &'static str,
     /// Density in kg/m^3.
     pub density_kg_m3: f64,
-    /// Yield strength in Pa (the rigid-body validity check compares nose pressure to it).
+    /// Yield strength in Pa: the flow stress Y of Tate's erosion (`deformation = "eroding"`), and
+    /// what the rigid-body validity check compares the nose pressure to.
     pub yield_strength_pa: f64,
     /// Young's modulus in Pa.
     pub youngs_modulus_pa: f64,
@@ -40,13 +41,18 @@ pub const STEEL_35CRMNSI: Material = Material {
     poisson: 0.33,
 };
 
-/// Tungsten heavy alloy, 90W-7Ni-3Fe (ASTM B777 class 1): density 17000 kg/m^3 (B777: 16.85-17.25),
-/// yield 517 MPa (B777 minimum, 75 ksi), E 310 GPa and nu 0.28 (typical published values for
-/// 90 % W liquid-phase-sintered alloys).
+/// Tungsten heavy alloy, 90W-7Ni-3Fe: density 17000 kg/m^3 (ASTM B777 class 1: 16.85-17.25),
+/// E 310 GPa and nu 0.28 (typical published values for 90 % W liquid-phase-sintered alloys).
+/// Yield strength 1500 MPa: the least the paper allows. Xue et al. 2016 section 5 chose aluminium
+/// alloy, 35CrMnSi and tungsten alloy so that "the material yield strength and hardness
+/// increase" in that order, so their tungsten alloy yields at no less than their steel's 1500 MPa
+/// (section 3). ASTM B777's 517 MPa is the minimum of as-sintered bar, weaker than the steel,
+/// which the paper rules out (with it, Tate erosion takes 92 % of the paper's tungsten body at
+/// 1000 m/s and normal incidence).
 pub const TUNGSTEN: Material = Material {
     name: "tungsten",
     density_kg_m3: 17000.0,
-    yield_strength_pa: 517e6,
+    yield_strength_pa: 1500e6,
     youngs_modulus_pa: 310e9,
     poisson: 0.28,
 };

@@ -58,7 +58,10 @@ pub use condition::Condition;
 pub use critical::CriticalAngle;
 pub use geometry::{Nose, Projectile, ProjectileSpec};
 pub use material::Material;
-pub use params::{FreeSurface, ModelParams, ShankContact, SpallVelocityLaw, StressLaw};
+pub use params::{
+    Deformation, FreeSurface, ModelParams, ShankContact, SpallObliquityLaw, SpallVelocityLaw,
+    StressLaw,
+};
 pub use target::Target;
 pub use trajectory::{Mode, Outcome, Prepared, Shot, TrajectoryPoint};
 

@@ -75,6 +75,18 @@ pub enum SpallVelocityLaw {
     Scab,
 }
 
+/// How the spalled layer's depth depends on the obliquity (with `spall_scale_with_obliquity`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SpallObliquityLaw {
+    /// h0 / cos(obliquity): the paper's h = xi / (2 cos alpha), eq. (5).
+    #[default]
+    Secant,
+    /// h0 tan(obliquity): no layer at normal incidence, where Li & Chen's crater
+    /// (`spall_crater_ramp`) is the whole free-surface effect. Empirical (params/README.md).
+    Tangent,
+}
+
 /// Which shank elements bear on the target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -95,6 +107,32 @@ impl ShankContact {
             "tunnel" => Ok(ShankContact::Tunnel),
             _ => Err(ModelError::Domain(format!(
                 "shank contact '{name}': expected surface or tunnel"
+            ))),
+        }
+    }
+}
+
+/// How the projectile responds to the contact stress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Deformation {
+    /// A rigid body: every element bears the target's stress, whatever it is.
+    #[default]
+    Rigid,
+    /// Where the target's stress exceeds the projectile's flow stress the surface erodes (Tate
+    /// 1967, Alekseevskii 1966): it bears the interface stress and loses mass (see
+    /// [`crate::model::force::ForceLaw::contact`]); the body keeps its shape.
+    Eroding,
+}
+
+impl Deformation {
+    /// Parses rigid | eroding.
+    pub fn from_name(name: &str) -> Result<Deformation, ModelError> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "rigid" => Ok(Deformation::Rigid),
+            "eroding" | "erosion" => Ok(Deformation::Eroding),
+            _ => Err(ModelError::Domain(format!(
+                "deformation '{name}': expected rigid or eroding"
             ))),
         }
     }
@@ -136,8 +174,13 @@ pub struct ModelParams {
     pub ramp_depth_calibres: Option<f64>,
     /// Spalled-layer depth at normal incidence, calibres.
     pub spall_depth_calibres: f64,
-    /// Scale the layer depth by 1 / cos(obliquity), the paper's h = xi / (2 cos alpha), eq. (5).
+    /// Scale the layer depth with the obliquity (by `spall_obliquity_law`).
     pub spall_scale_with_obliquity: bool,
+    /// The obliquity law of the layer depth: secant (the paper's eq. 5) or tangent.
+    pub spall_obliquity_law: SpallObliquityLaw,
+    /// With `free_surface = "spall"`, also ramp the whole stress in over Li & Chen's crater
+    /// (as `free_surface = "ramp"` does, `ramp_depth_calibres`) instead of the thin switch-on.
+    pub spall_crater_ramp: bool,
     /// Exponent n of a velocity dependence of the layer depth, h ~ (v / v_ref)^-n (0: none).
     /// Not from the paper: n = 1 stands for cracks that run at a finite speed for the time the
     /// projectile takes to arrive (~ 1 / v); other values are empirical.
@@ -170,6 +213,8 @@ pub struct ModelParams {
     pub tunnel_clearance_calibres: f64,
     /// Normal velocity over which the static term switches on, m/s (regularises v_n = 0).
     pub v_eps_m_s: f64,
+    /// Rigid body, or a surface that erodes above the projectile's flow stress (Tate).
+    pub deformation: Deformation,
     /// Yaw at impact, deg (positive: nose turned toward the free surface).
     pub yaw_deg: f64,
     /// Depth of the deepest body point beyond which a shot still moving inward is a penetration,
@@ -268,6 +313,8 @@ impl ModelParams {
             ramp_depth_calibres: None,
             spall_depth_calibres: 0.0,
             spall_scale_with_obliquity: true,
+            spall_obliquity_law: SpallObliquityLaw::Secant,
+            spall_crater_ramp: false,
             spall_velocity_exponent: 0.0,
             spall_velocity_law: SpallVelocityLaw::Power,
             spall_reference_velocity_m_s: 900.0,
@@ -281,6 +328,7 @@ impl ModelParams {
             tunnel_ramp_calibres: 0.02,
             tunnel_clearance_calibres: 0.0,
             v_eps_m_s: 2.0,
+            deformation: Deformation::Rigid,
             yaw_deg: 0.0,
             decision_depth_calibres: None,
             n_nose: 24,
@@ -398,6 +446,13 @@ impl ModelParams {
                  scab law fixes the dependence (set the exponent to 0 or the law to power)",
                 self.spall_velocity_exponent
             )));
+        }
+        if self.deformation == Deformation::Eroding && self.stress_law != StressLaw::Forrestal {
+            return Err(ModelError::Domain(
+                "deformation = \"eroding\" needs stress_law = \"forrestal\" (Tate's interface \
+                 condition is written for a target stress S fc + B rho v^2)"
+                    .into(),
+            ));
         }
         if self.n_nose == 0 || self.n_shank == 0 || self.n_theta_half == 0 || self.max_steps == 0 {
             return Err(ModelError::Domain(

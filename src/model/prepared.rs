@@ -69,6 +69,14 @@ impl Prepared {
             return c * p.diameter_m;
         }
         let layer = match self.params.free_surface {
+            FreeSurface::Spall if self.params.spall_crater_ramp => {
+                let crater = self
+                    .params
+                    .ramp_depth_calibres
+                    .unwrap_or_else(|| li_chen_k(p))
+                    * p.diameter_m;
+                self.spall_depth_m(obliquity_deg, velocity_m_s).max(crater)
+            }
             FreeSurface::Spall | FreeSurface::Cover => {
                 self.spall_depth_m(obliquity_deg, velocity_m_s)
             }

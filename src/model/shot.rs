@@ -77,6 +77,8 @@ pub struct Shot {
     pub final_pitch_deg: f64,
     /// Simulated time, s.
     pub duration_s: f64,
+    /// Mass lost by erosion (`deformation = "eroding"`; 0 for a rigid body), kg.
+    pub eroded_mass_kg: f64,
     /// Accepted integrator steps.
     pub steps: usize,
     /// Force evaluations.

@@ -239,9 +239,10 @@ impl Observer for Recorder<'_> {
             speed_m_s: speed,
             pitch_deg: s[4].to_degrees(),
             yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
-            force_x_n: f[2] * self.mass_kg,
-            force_y_n: f[3] * self.mass_kg,
-            moment_n_m: f[5] * self.inertia_kg_m2,
+            // The mass and inertia left (s[6], 1 for a rigid body).
+            force_x_n: f[2] * self.mass_kg * s[6],
+            force_y_n: f[3] * self.mass_kg * s[6],
+            moment_n_m: f[5] * self.inertia_kg_m2 * s[6],
         });
     }
 }
@@ -267,7 +268,7 @@ impl Prepared {
         let psi_v = -(std::f64::consts::FRAC_PI_2 - beta);
         let phi0 = psi_v + prm.yaw_deg.to_radians();
         let y0 = -surf.lowest_y(0.0, phi0) + 1e-6 * d;
-        let s0: State = [0.0, y0, v0 * psi_v.cos(), v0 * psi_v.sin(), phi0, 0.0];
+        let s0: State = [0.0, y0, v0 * psi_v.cos(), v0 * psi_v.sin(), phi0, 0.0, 1.0];
         let tunnel = (prm.shank_contact == ShankContact::Tunnel).then(|| {
             let mut t = self.tunnel();
             t.start(&s0, 2.0 * p.length_m);
@@ -276,12 +277,14 @@ impl Prepared {
         let mut rhs = |s: &State| -> State {
             let guard = tunnel.as_ref().map(|t| t.borrow());
             let f = law.eval(surf, s, guard.as_deref());
-            [s[2], s[3], f[0] / m, f[1] / m, s[5], f[2] / inertia]
+            // An eroding body keeps its shape: mass and inertia scale with the mass left, s[6].
+            let (mk, ik) = (m * s[6], inertia * s[6]);
+            [s[2], s[3], f[0] / mk, f[1] / mk, s[5], f[2] / ik, f[3] / m]
         };
         // Absolute tolerances on the natural scales (calibre, impact speed, radian, V/d), so that
         // rtol alone sets the accuracy.
         let r = prm.rtol;
-        let atol = [r * d, r * d, r * v0, r * v0, r, r * v0 / d];
+        let atol = [r * d, r * d, r * v0, r * v0, r, r * v0 / d, r];
         let h_max = prm.max_step_calibres * d / v0;
         let mut dp = DormandPrince::new(&mut rhs, 0.0, s0, 0.02 * d / v0, h_max, prm.rtol, atol);
         let mut flight = Flight::new(self, mode, self.decision_depth_m(obliquity_deg, v0));
@@ -336,6 +339,7 @@ impl Prepared {
             final_yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
             final_pitch_deg: s[4].to_degrees(),
             duration_s: e.t_s,
+            eroded_mass_kg: self.projectile.mass_kg * (1.0 - s[6]),
             steps: dp.accepted,
             evaluations: dp.evaluations,
             warnings: Vec::new(),

@@ -13,8 +13,6 @@
 //! lies near the path point of arc length (current arc - b), found by bisection on the cumulative
 //! arc length, then refined by walking to neighbouring segments while the distance falls.
 
-use super::integrate::State;
-
 /// The shoulder path of one shot and the tube around it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tunnel {
@@ -79,7 +77,7 @@ impl Tunnel {
 
     /// Shoulder centre position for state [x, y, vx, vy, phi, omega], m.
     #[inline]
-    pub fn shoulder(&self, s: &State) -> (f64, f64) {
+    pub fn shoulder(&self, s: &[f64]) -> (f64, f64) {
         let (sn, c) = s[4].sin_cos();
         (
             s[0] + self.shoulder_xa_m * c,
@@ -89,7 +87,7 @@ impl Tunnel {
 
     /// Clears the history and lays the straight flight in air: `back_m` of path along the
     /// velocity of `s0` ending at the shoulder's position in `s0`.
-    pub fn start(&mut self, s0: &State, back_m: f64) {
+    pub fn start(&mut self, s0: &[f64], back_m: f64) {
         self.px.clear();
         self.py.clear();
         self.arc.clear();
@@ -110,7 +108,7 @@ impl Tunnel {
 
     /// Appends the shoulder position of an accepted state (skipped when it moved less than
     /// 1e-9 m, so the polyline has no degenerate segments).
-    pub fn push(&mut self, s: &State) {
+    pub fn push(&mut self, s: &[f64]) {
         let (x, y) = self.shoulder(s);
         let n = self.px.len();
         let l = (x - self.px[n - 1]).hypot(y - self.py[n - 1]);
@@ -133,7 +131,7 @@ impl Tunnel {
 
     /// The live end of the path for state `s`.
     #[inline]
-    pub fn head(&self, s: &State) -> Head {
+    pub fn head(&self, s: &[f64]) -> Head {
         let (x, y) = self.shoulder(s);
         let n = self.px.len();
         let l = (x - self.px[n - 1]).hypot(y - self.py[n - 1]);
@@ -217,9 +215,9 @@ mod tests {
 
     /// A tunnel whose shoulder (at the centre of mass, shoulder_xa 0) followed a circle of radius
     /// `r_m` about the origin, from angle pi (at (-r, 0)) to pi/2 in `n` accepted steps.
-    fn circular(r_m: f64, n: usize) -> (Tunnel, State) {
+    fn circular(r_m: f64, n: usize) -> (Tunnel, [f64; 6]) {
         let mut t = Tunnel::new(0.0, 0.005, 0.0005);
-        let at = |th: f64| -> State {
+        let at = |th: f64| -> [f64; 6] {
             let (s, c) = th.sin_cos();
             // Moving clockwise: velocity (sin th, -cos th) * v.
             [
@@ -268,7 +266,7 @@ mod tests {
     #[test]
     fn straight_flight_in_air_lies_behind_the_impact_point() {
         let mut t = Tunnel::new(0.05, 0.005, 0.0005);
-        let s0: State = [0.0, 0.0, 600.0, -800.0, -0.9273, 0.0];
+        let s0 = [0.0, 0.0, 600.0, -800.0, -0.9273, 0.0];
         t.start(&s0, 0.3);
         assert_eq!(t.len(), 2);
         let head = t.head(&s0);

@@ -1,14 +1,40 @@
 //! Where the model stops being trustworthy: domain errors for inputs it cannot take, and warnings
-//! for results it computes but should not be believed blindly (nose pressure above the
-//! projectile's yield strength, yaw at impact, a shot that never left the free-surface layer).
+//! for results it computes but should not be believed blindly (a rigid nose loaded above the
+//! projectile's yield strength, an eroding body that lost more than its model allows, yaw at
+//! impact, a shot that never left the free-surface layer).
 
-use super::params::FreeSurface;
+use super::params::{Deformation, FreeSurface};
 use super::prepared::Prepared;
 use super::shot::{Outcome, Shot};
 use super::ModelError;
 
 /// Yaw at impact above which a warning is given, deg (the model has no yaw-dependent data).
 pub const YAW_WARN_DEG: f64 = 3.0;
+
+/// Eroded length, calibres, up to which the eroding model (`deformation = "eroding"`) is in its
+/// domain. The model erodes mass but keeps the body's shape, centre of mass and (scaled) inertia;
+/// after one calibre of shank eroded the true centre of mass has moved half a calibre aft (4 % of
+/// the paper's 13-calibre body) and the inertia of the shortened body is about 15 % below the
+/// scaled one, which is where the approximation stops being small.
+pub const ERODED_LENGTH_MAX_CALIBRES: f64 = 1.0;
+
+/// Eroded mass as a length of shank, calibres: dm / (rho_p pi d^2 / 4) / d.
+pub fn eroded_length_calibres(prep: &Prepared, eroded_mass_kg: f64) -> f64 {
+    let p = &prep.projectile;
+    let d = p.diameter_m;
+    eroded_mass_kg / (p.material.density_kg_m3 * std::f64::consts::FRAC_PI_4 * d * d) / d
+}
+
+/// The warning for an eroding shot that lost more than [`ERODED_LENGTH_MAX_CALIBRES`], if it did.
+pub fn erosion_warning(prep: &Prepared, eroded_mass_kg: f64) -> Option<String> {
+    let l = eroded_length_calibres(prep, eroded_mass_kg);
+    (prep.params.deformation == Deformation::Eroding && l > ERODED_LENGTH_MAX_CALIBRES).then(|| {
+        format!(
+            "the nose eroded {:.1} g ({l:.2} calibres of shank): beyond {ERODED_LENGTH_MAX_CALIBRES}              calibre the eroding model, which keeps the body's shape and centre of mass, is              outside its domain",
+            eroded_mass_kg * 1e3
+        )
+    })
+}
 
 /// Rejects velocities and obliquities outside the model's domain.
 pub fn check_shot_domain(velocity_m_s: f64, obliquity_deg: f64) -> Result<(), ModelError> {
@@ -43,8 +69,13 @@ pub fn mean_nose_pressure_pa(prep: &Prepared, velocity_m_s: f64) -> f64 {
 }
 
 /// The warning for a mean nose pressure above the projectile's yield strength at this velocity
-/// (the rigid-body assumption fails), if it is.
+/// (the rigid-body assumption fails), if it is. None for an eroding body (`deformation =
+/// "eroding"`), whose model takes stresses above the yield strength; its own limit, the eroded
+/// length, is checked on each shot ([`erosion_warning`]).
 pub fn nose_pressure_warning(prep: &Prepared, velocity_m_s: f64) -> Option<String> {
+    if prep.params.deformation == Deformation::Eroding {
+        return None;
+    }
     let p = &prep.projectile;
     let pn = mean_nose_pressure_pa(prep, velocity_m_s);
     (pn > p.material.yield_strength_pa).then(|| {
@@ -67,6 +98,7 @@ pub fn warnings(
 ) -> Vec<String> {
     let mut w: Vec<String> = nose_pressure_warning(prep, velocity_m_s)
         .into_iter()
+        .chain(erosion_warning(prep, shot.eroded_mass_kg))
         .collect();
     let p = &prep.projectile;
     let yaw = prep.params.yaw_deg;
@@ -78,14 +110,16 @@ pub fn warnings(
     w.extend(calibration_range_warnings(prep, velocity_m_s));
     if prep.params.free_surface == FreeSurface::Spall && prep.params.spall_depth_calibres > 0.0 {
         let h = prep.spall_depth_m(obliquity_deg, velocity_m_s);
-        if shot.depth_m <= h {
+        if h > 0.0 && shot.depth_m <= h {
             w.push(format!(
                 "the shot stayed inside the spalled layer ({:.1} mm deep at this obliquity): the \
                  outcome rests on the layer's calibrated strength, not on intact concrete",
                 h * 1e3
             ));
         }
-        if shot.outcome != Outcome::Ricochet {
+        // A layer that vanishes at this obliquity (the tangent law at normal incidence) leaves
+        // Li & Chen's crater or the bare half-space: nothing fitted to angles in the depth.
+        if h > 0.0 && shot.outcome != Outcome::Ricochet {
             w.push(format!(
                 "depth_m includes a spalled layer ({:.1} mm) fitted to critical angles, not to \
                  depths: for a depth of penetration use --free-surface ramp --yaw-deg 0 (Li & \
@@ -95,7 +129,7 @@ pub fn warnings(
         }
         if h >= prep.params.spall_depth_max_calibres * p.diameter_m * (1.0 - 1e-9) {
             w.push(format!(
-                "the spalled-layer depth h0 / cos(obliquity) is capped at {:.0} calibres at this \
+                "the spalled-layer depth (h0 scaled by the obliquity and velocity laws) is capped at {:.0} calibres at this \
                  obliquity: the layer model is extrapolated",
                 prep.params.spall_depth_max_calibres
             ));
