@@ -63,7 +63,7 @@ bad = 0
 for label, rows in (("L9", l9), ("Table 1", t1), ("Table 4", t4)):
     for nose, mat, v in rows:
         c = crit(nose, mat, v)
-        w = [x for x in c["warnings"] if "domain" in x or "yaw" in x]
+        w = [x for x in c["warnings"] if "outside its domain" in x or "yaw at impact" in x]
         bad += bool(w)
         print(f"{label} {nose} {mat} {v}: {c['critical_obliquity_deg']} deg; domain/yaw warnings {w}")
 print(f"shots with a domain or yaw warning: {bad}")
@@ -73,7 +73,8 @@ mp = run(["model", "map", "--velocity-lo-m-s", "800", "--velocity-hi-m-s", "1000
 rows = mp if isinstance(mp, list) else mp.get("rows", mp)
 ang = {}
 for r in rows:
-    ang[(r["nose"], r["material"], round(r["velocity_m_s"]))] = r["critical_obliquity_deg"]
+    c = r["critical"]
+    ang[(r["nose"], r["material"], round(c["velocity_m_s"]))] = c["critical_obliquity_deg"]
 order_fail = dip_fail = 0
 for nose, *_ in noses:
     for v in (800, 900, 1000):

@@ -42,6 +42,7 @@ fn simulate_prints_the_contract_fields() {
     for k in [
         "depth_m",
         "exit_velocity_m_s",
+        "eroded_mass_kg",
         "mass_kg",
         "diameter_m",
         "nose_psi",
@@ -465,8 +466,11 @@ fn tunnel_shank_contact_loads_from_a_params_file() {
     assert!(err.contains("tunnel.toml") && err.contains("tube"), "{err}");
 }
 
-/// Li & Chen's crater with nothing else: the ramp free surface, no friction, no yaw (JSON out).
-const CRATER_FLAGS: [&str; 8] = [
+/// Li & Chen's crater with nothing else: a rigid set (the previous default), the ramp free
+/// surface, no friction, no yaw (JSON out).
+const CRATER_FLAGS: [&str; 10] = [
+    "--params",
+    "params/table1-crack-speed.toml",
     "--free-surface",
     "ramp",
     "--friction",
@@ -492,6 +496,70 @@ fn li_chen_depth_m(m: f64, d: f64, v: f64, s_fc: f64, rho: f64, nstar: f64, h_ov
         ((4.0 * k * i / pi) * (1.0 + k * pi / (4.0 * n)) / (1.0 + i / n)).sqrt()
     };
     xd * d
+}
+
+#[test]
+fn the_default_set_gives_depths_with_no_flags() {
+    // Issue 12: `simulate --obliquity-deg 0` with the default set is a depth model, within 10 % of
+    // Li & Chen's closed form (written out above, independently of the crate) for the four noses
+    // at 300-1000 m/s, and of Forrestal's measured 173 mm; no flag switched, no layer warning.
+    let s_fc = 82.6 * 40f64.powf(-0.544) * 40e6;
+    let cases = [
+        ("flat", 1.0, 0.0),
+        ("hemispherical", 0.5, 0.5),
+        ("ogive", 1.0 / 9.0 - 1.0 / 216.0, (2.75f64).sqrt()),
+        ("conical", 0.1, 1.5),
+    ];
+    for (nose, nstar, h) in cases {
+        for v in ["300", "1000"] {
+            let out = json_of(&ricochet(&[
+                "simulate",
+                "--nose",
+                nose,
+                "--velocity-m-s",
+                v,
+                "--obliquity-deg",
+                "0",
+                "--format",
+                "json",
+            ]));
+            let got = out["depth_m"].as_f64().unwrap();
+            let want = li_chen_depth_m(0.08, 0.01, v.parse().unwrap(), s_fc, 2400.0, nstar, h);
+            assert!(
+                (got / want - 1.0).abs() < 0.10,
+                "{nose} {v}: {got} vs {want}"
+            );
+            assert!(
+                !out["warnings"].to_string().contains("spalled layer"),
+                "{out}"
+            );
+        }
+    }
+    let out = json_of(&ricochet(&[
+        "simulate",
+        "--nose",
+        "ogive",
+        "--crh",
+        "2",
+        "--diameter-mm",
+        "26.9",
+        "--mass-g",
+        "906",
+        "--velocity-m-s",
+        "277",
+        "--obliquity-deg",
+        "0",
+        "--target-fc-mpa",
+        "35.2",
+        "--target-density-kg-m3",
+        "2370",
+        "--target-s",
+        "12",
+        "--format",
+        "json",
+    ]));
+    let got = out["depth_m"].as_f64().unwrap();
+    assert!((got / 0.173 - 1.0).abs() < 0.10, "Forrestal shot {got} m");
 }
 
 #[test]
@@ -560,10 +628,13 @@ fn normal_depth_from_the_cli_matches_li_chen_with_the_crater_ramp() {
 
 #[test]
 fn a_grazing_shot_is_a_ricochet_and_an_unfollowable_one_is_an_input_error() {
-    // 89.995 deg is inside the domain (< 90): the body skims the surface for the whole time cap
-    // without a decision, which is a ricochet, not an internal failure.
+    // 89.995 deg is inside the domain (< 90): with the previous default set the body skims the
+    // surface for the whole time cap without a decision, which is a ricochet, not an internal
+    // failure. (The default set turns it out within 15 ms, a plain ricochet.)
     let out = json_of(&ricochet(&[
         "simulate",
+        "--params",
+        "params/table1-crack-speed.toml",
         "--velocity-m-s",
         "900",
         "--obliquity-deg",
@@ -590,10 +661,12 @@ fn a_grazing_shot_is_a_ricochet_and_an_unfollowable_one_is_an_input_error() {
 
 #[test]
 fn a_ricochet_that_comes_to_rest_reports_no_exit() {
-    // With the default set, 900 m/s at 65 deg reverses its normal velocity at shallow depth (a
-    // ricochet by the stated rule) but stops inside the target: there is no exit to report.
+    // With the previous default set, 900 m/s at 65 deg reverses its normal velocity at shallow
+    // depth (a ricochet by the stated rule) but stops inside the target: no exit to report.
     let out = json_of(&ricochet(&[
         "simulate",
+        "--params",
+        "params/table1-crack-speed.toml",
         "--velocity-m-s",
         "900",
         "--obliquity-deg",
@@ -697,10 +770,13 @@ fn flags_that_would_be_ignored_are_refused() {
 
 #[test]
 fn a_depth_from_the_calibrated_layer_says_where_to_get_a_depth() {
-    // The default set's spalled layer was fitted to critical angles; an embedment reports a depth
-    // through it, and the warning names the crater settings that reproduce Li & Chen.
+    // The previous default's spalled layer (by the secant, there at normal incidence too) was
+    // fitted to critical angles; an embedment reports a depth through it, and the warning names
+    // the crater settings that reproduce Li & Chen.
     let out = json_of(&ricochet(&[
         "simulate",
+        "--params",
+        "params/table1-crack-speed.toml",
         "--velocity-m-s",
         "300",
         "--obliquity-deg",

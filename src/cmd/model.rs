@@ -364,7 +364,7 @@ fn run_calibrate(a: CalibrateArgs) -> CmdResult {
     let mut text = format!("# Made by: {}\n", params.provenance.command);
     if let Some(mu) = cal.friction {
         text.push_str(&format!(
-            "# Fitted friction (a target property, pass --friction): {mu}\n"
+            "# Fitted friction (saved in the set as `friction`; --friction overrides it): {mu}\n"
         ));
     }
     text.push_str(&params.to_toml().map_err(model_err)?);

@@ -122,6 +122,42 @@ fn numerical_nose_factor_matches_closed_forms() {
     }
 }
 
+/// Issue 12, lead 3: the default set gives depths at normal incidence with no flag switched:
+/// Li & Chen's closed form for the four noses at 300-1000 m/s and Forrestal's measured shot, each
+/// within 10 % (the default set's own friction and eroding nose included).
+#[test]
+fn the_default_set_is_a_depth_model_too() {
+    let prm = ModelParams::default_calibrated();
+    for nose in noses() {
+        let p = Projectile::new(&ProjectileSpec::paper(nose)).unwrap();
+        let prep = Prepared::new(&p, &Target::c40(), &prm).unwrap();
+        for v in [300.0, 600.0, 1000.0] {
+            let s = prep.shot(v, 0.0, Mode::Full, None).unwrap();
+            let want = li_chen_depth_m(&p, &Target::c40(), v);
+            println!(
+                "{nose:?} {v}: {:.1} mm, Li & Chen {:.1} mm",
+                s.depth_m * 1e3,
+                want * 1e3
+            );
+            assert!((s.depth_m / want - 1.0).abs() < 0.10, "{nose:?} {v}: {s:?}");
+            assert!(
+                !s.warnings.iter().any(|w| w.contains("spalled layer")),
+                "{s:?}"
+            );
+        }
+    }
+    let spec = ProjectileSpec {
+        diameter_m: 0.0269,
+        mass_kg: Some(0.906),
+        ..ProjectileSpec::paper(Nose::Ogive { crh: 2.0 })
+    };
+    let mut t = Target::new(35.2e6, 2370.0);
+    t.s = 12.0;
+    let p = Projectile::new(&spec).unwrap();
+    let depth = super::simulate(&p, &t, &prm, 277.0, 0.0).unwrap().depth_m;
+    assert!((depth / 0.173 - 1.0).abs() < 0.10, "Forrestal shot {depth}");
+}
+
 #[test]
 fn forrestal_shot_within_ten_percent() {
     // Forrestal et al. 1994 shot (anchors.csv): 0.906 kg, 26.9 mm, CRH 2, 277 m/s into 35.2 MPa,
@@ -411,11 +447,17 @@ fn shipped_set(file: &str) -> ModelParams {
 
 #[test]
 fn table_comparison_after_calibration() {
-    // The shipped default (spalled layer with depth ~ 1/v, the crack-speed argument, + yaw, fitted
-    // to Table 1). What it achieves is asserted as a regression guard; the issue's criteria it
-    // does NOT meet are printed and reported: RMS 3.6 > 3 deg, a rise with velocity of 1.3-1.8 deg
-    // per 100 m/s against 5-6 measured, and a Table 4 hold-out gap of 6.0 > 2 deg.
+    // The shipped default (issue 12: eroding nose, a layer h0 tan(obliquity) (900 / v) over Li &
+    // Chen's crater, fitted jointly to Table 1 and the depths). What it achieves is asserted as a
+    // regression guard; the physics-only criteria it does NOT meet are printed and reported: RMS
+    // 4.3 > 3 deg, a rise of 1.3-1.9 deg per 100 m/s against 5-6 measured, a Table 4 gap of 4.2.
     let c = compare_with_tables(&ModelParams::default_calibrated());
+    assert!(c.rms_deg < 4.6, "Table 1 RMS {}", c.rms_deg);
+    assert!(c.rise_flat > 1.0 && c.rise_ogive > 1.0);
+    assert!(c.worst_table4_gap_deg < 5.0, "{}", c.worst_table4_gap_deg);
+    // The previous default (params/table1-crack-speed.toml: the same layer law by the secant,
+    // + yaw 4 deg, rigid), guarded at what it measured: RMS 3.59, rise 1.8 / 1.3, gap 6.0.
+    let c = compare_with_tables(&shipped_set("table1-crack-speed.toml"));
     assert!(c.rms_deg < 3.8, "Table 1 RMS {}", c.rms_deg);
     assert!(
         c.rise_flat > 1.0 && c.rise_ogive > 1.0,
@@ -490,15 +532,13 @@ fn material_and_velocity_trends() {
         .count();
     let rises = (0..12).filter(|k| got[2 * k + 1] > got[2 * k]).count();
     println!("tungsten > steel for {holds_w_steel}/4 noses, steel > aluminium for {holds_steel_al}/4, rise 800->1000 in {rises}/12 nose-material pairs");
-    // The issue's trend criteria hold only in part with the default set (reported): tungsten >
-    // steel for all 4 noses, steel > aluminium for 2 of 4 (the light aluminium flat and
-    // hemispherical bodies stop inside the spalled layer before reaching the intact concrete they
-    // would bounce off, so they ricochet only near grazing; the flat one falls with velocity;
-    // see params/README.md), and the
-    // angle rises from 800 to 1000 m/s in 11 of 12 nose-material pairs. Guard what holds.
+    // With the default set (issue 12's joint fit with an eroding nose) the order aluminium <
+    // steel < tungsten holds for every nose at 800 and 1000 m/s, and the angle rises from 800 to
+    // 1000 m/s in 11 of 12 nose-material pairs (flat tungsten falls by about 1 deg; see
+    // params/README.md). Guard what holds.
     assert!(holds_w_steel == 4, "tungsten > steel for {holds_w_steel}/4");
     assert!(
-        holds_steel_al >= 2,
+        holds_steel_al == 4,
         "steel > aluminium for {holds_steel_al}/4"
     );
     assert!(rises >= 11, "rises in {rises}/12");

@@ -362,7 +362,7 @@ impl Scaling<'_> {
             .zip(&self.bounds)
             .map(|(n, (lo, hi))| {
                 let v = if n == "friction" {
-                    self.friction0
+                    self.start.friction.unwrap_or(self.friction0)
                 } else {
                     self.start.get(n).unwrap_or(0.0)
                 };
@@ -380,9 +380,8 @@ impl Scaling<'_> {
             let v = lo + (hi - lo) * u[k].clamp(0.0, 1.0);
             if n == "friction" {
                 mu = Some(v);
-            } else {
-                p.set(n, v);
             }
+            p.set(n, v);
         }
         (p, mu)
     }

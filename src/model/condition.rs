@@ -173,6 +173,10 @@ impl Condition {
         if let Some(y) = self.yaw_deg {
             params.yaw_deg = y;
         }
+        // A friction named by the condition is the target's, and wins over the set's.
+        if self.friction.is_some() {
+            params.friction = None;
+        }
         params.validate()?;
         Ok(params)
     }

@@ -215,6 +215,9 @@ pub struct ModelParams {
     pub v_eps_m_s: f64,
     /// Rigid body, or a surface that erodes above the projectile's flow stress (Tate).
     pub deformation: Deformation,
+    /// Coulomb friction of this set (a fitted value); None: the target's (0.1, the paper's).
+    /// A condition that names its own friction (`--friction`) overrides it.
+    pub friction: Option<f64>,
     /// Yaw at impact, deg (positive: nose turned toward the free surface).
     pub yaw_deg: f64,
     /// Depth of the deepest body point beyond which a shot still moving inward is a penetration,
@@ -329,6 +332,7 @@ impl ModelParams {
             tunnel_clearance_calibres: 0.0,
             v_eps_m_s: 2.0,
             deformation: Deformation::Rigid,
+            friction: None,
             yaw_deg: 0.0,
             decision_depth_calibres: None,
             n_nose: 24,
@@ -447,6 +451,13 @@ impl ModelParams {
                 self.spall_velocity_exponent
             )));
         }
+        if let Some(mu) = self.friction {
+            if !(mu.is_finite() && (0.0..=2.0).contains(&mu)) {
+                return Err(ModelError::Domain(format!(
+                    "friction = {mu}: expected 0 <= friction <= 2"
+                )));
+            }
+        }
         if self.deformation == Deformation::Eroding && self.stress_law != StressLaw::Forrestal {
             return Err(ModelError::Domain(
                 "deformation = \"eroding\" needs stress_law = \"forrestal\" (Tate's interface \
@@ -523,6 +534,7 @@ impl ModelParams {
             "shank_static_factor" => self.shank_static_factor,
             "inertial_coefficient" => self.inertial_coefficient,
             "yaw_deg" => self.yaw_deg,
+            "friction" => self.friction?,
             _ => return None,
         })
     }
@@ -539,6 +551,7 @@ impl ModelParams {
             "shank_static_factor" => self.shank_static_factor = value,
             "inertial_coefficient" => self.inertial_coefficient = value,
             "yaw_deg" => self.yaw_deg = value,
+            "friction" => self.friction = Some(value),
             _ => return false,
         }
         true

@@ -34,6 +34,11 @@ impl Prepared {
     ) -> Result<Self, ModelError> {
         target.validate()?;
         params.validate()?;
+        // A set that carries its own (fitted) friction applies it to the target.
+        let target = &Target {
+            friction: params.friction.unwrap_or(target.friction),
+            ..target.clone()
+        };
         let surface = Surface::build(
             projectile,
             params.n_nose,

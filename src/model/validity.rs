@@ -30,7 +30,9 @@ pub fn erosion_warning(prep: &Prepared, eroded_mass_kg: f64) -> Option<String> {
     let l = eroded_length_calibres(prep, eroded_mass_kg);
     (prep.params.deformation == Deformation::Eroding && l > ERODED_LENGTH_MAX_CALIBRES).then(|| {
         format!(
-            "the nose eroded {:.1} g ({l:.2} calibres of shank): beyond {ERODED_LENGTH_MAX_CALIBRES}              calibre the eroding model, which keeps the body's shape and centre of mass, is              outside its domain",
+            "the nose eroded {:.1} g ({l:.2} calibres of shank): beyond \
+             {ERODED_LENGTH_MAX_CALIBRES} calibre the eroding model, which keeps the body's \
+             shape and centre of mass, is outside its domain",
             eroded_mass_kg * 1e3
         )
     })
