@@ -200,6 +200,27 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_sets_friction_applies_unless_the_condition_names_one() {
+        let base = ModelParams {
+            friction: Some(0.02),
+            ..ModelParams::uncalibrated()
+        };
+        let prep = Condition::default().prepare(&base).unwrap();
+        assert_eq!(prep.target.friction, 0.02);
+        let named = Condition {
+            friction: Some(0.3),
+            ..Condition::default()
+        };
+        assert_eq!(named.prepare(&base).unwrap().target.friction, 0.3);
+        // A set without one keeps the target's (the paper's 0.1).
+        let plain = Condition::default()
+            .prepare(&ModelParams::uncalibrated())
+            .unwrap();
+        assert_eq!(plain.target.friction, 0.1);
+        assert!(ModelParams::from_toml("friction = -0.1", "x").is_err());
+    }
+
+    #[test]
     fn default_condition_is_the_papers_shot() {
         let c = Condition::default();
         let p = c.projectile().unwrap();

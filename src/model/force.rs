@@ -763,6 +763,47 @@ mod tests {
     }
 
     #[test]
+    fn tangent_layer_vanishes_at_normal_incidence_and_the_crater_ramps_in() {
+        // h0 = 2 calibres, no velocity law: tan(0) = 0, tan(45 deg) = 1, tan(60 deg) = sqrt(3).
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::Ogive { crh: 3.0 })).unwrap();
+        let t = Target::c40();
+        let prm = ModelParams {
+            spall_depth_calibres: 2.0,
+            spall_obliquity_law: SpallObliquityLaw::Tangent,
+            spall_crater_ramp: true,
+            spall_factor: 0.0,
+            ..ModelParams::uncalibrated()
+        };
+        assert_eq!(spall_layer_depth_m(&p, &t, &prm, 0.0, 900.0), 0.0);
+        assert!((spall_layer_depth_m(&p, &t, &prm, 45.0, 900.0) - 0.02).abs() < 1e-15);
+        let h60 = spall_layer_depth_m(&p, &t, &prm, 60.0, 900.0);
+        assert!((h60 - 0.02 * 3f64.sqrt()).abs() < 1e-12, "{h60}");
+        // At normal incidence the whole stress ramps in over 0.707 calibres of depth (Li & Chen's
+        // crater, as free_surface = "ramp"), with no layer factor.
+        let law = ForceLaw::new(&p, &t, &prm, 0.0, 900.0);
+        let (g, g_s, g_d) = law.surface_factors(0.5 * 0.707 * 0.01);
+        assert!(
+            (g - 0.5).abs() < 1e-12 && g_s == 1.0 && g_d == 1.0,
+            "{g} {g_s} {g_d}"
+        );
+        let ramp = ForceLaw::new(
+            &p,
+            &t,
+            &ModelParams {
+                free_surface: FreeSurface::Ramp,
+                ..ModelParams::uncalibrated()
+            },
+            0.0,
+            900.0,
+        );
+        assert_eq!(law.surface_factors(0.003).0, ramp.surface_factors(0.003).0);
+        // At 60 deg the layer is there: no strength inside it, full strength below.
+        let law = ForceLaw::new(&p, &t, &prm, 60.0, 900.0);
+        assert_eq!(law.surface_factors(0.5 * h60).1, 0.0);
+        assert_eq!(law.surface_factors(h60 + 0.01).1, 1.0);
+    }
+
+    #[test]
     fn cover_break_out_by_the_cover_along_the_normal() {
         // Layer depth h = 2 calibres = 20 mm (no obliquity or velocity scaling), 10 % left.
         let p = Projectile::new(&ProjectileSpec::paper(Nose::Ogive { crh: 3.0 })).unwrap();
