@@ -59,14 +59,16 @@ l9 = [("conical", "aluminium", 800), ("conical", "35CrMnSi", 900), ("conical", "
       ("ogive", "tungsten", 900)]
 t1 = [("flat", "35CrMnSi", v) for v in (805, 925, 1020)] + [("ogive", "35CrMnSi", v) for v in (805, 925, 1020)]
 t4 = [(n, "35CrMnSi", v) for n in ("hemispherical", "conical") for v in (800, 900, 1000)]
-bad = 0
+bad = mono = 0
 for label, rows in (("L9", l9), ("Table 1", t1), ("Table 4", t4)):
     for nose, mat, v in rows:
         c = crit(nose, mat, v)
         w = [x for x in c["warnings"] if "outside its domain" in x or "yaw at impact" in x]
         bad += bool(w)
-        print(f"{label} {nose} {mat} {v}: {c['critical_obliquity_deg']} deg; domain/yaw warnings {w}")
-print(f"shots with a domain or yaw warning: {bad}")
+        mono += not c["monotone"]
+        print(f"{label} {nose} {mat} {v}: {c['critical_obliquity_deg']} deg; domain/yaw warnings {w}"
+              f"{'' if c['monotone'] else '; not monotone'}")
+print(f"shots with a domain or yaw warning: {bad}; not monotone in obliquity: {mono}")
 
 print("## material order and rise, 800-1000 m/s")
 mp = run(["model", "map", "--velocity-lo-m-s", "800", "--velocity-hi-m-s", "1000", "--velocities", "11"])
