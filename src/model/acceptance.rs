@@ -122,12 +122,13 @@ fn numerical_nose_factor_matches_closed_forms() {
     }
 }
 
-/// Issue 12, lead 3: the default set gives depths at normal incidence with no flag switched:
-/// Li & Chen's closed form for the four noses at 300-1000 m/s and Forrestal's measured shot, each
-/// within 10 % (the default set's own friction and eroding nose included).
+/// Issue 12, lead 3: the joint set (params/joint-eroding-tangent.toml, not the default: it has a
+/// penetration band near grazing, see params/README.md) gives depths at normal incidence with no
+/// other flag switched: Li & Chen's closed form for the four noses at 300-1000 m/s and
+/// Forrestal's measured shot, each within 10 % (the set's own friction and eroding nose included).
 #[test]
-fn the_default_set_is_a_depth_model_too() {
-    let prm = ModelParams::default_calibrated();
+fn the_joint_set_is_a_depth_model_too() {
+    let prm = shipped_set("joint-eroding-tangent.toml");
     for nose in noses() {
         let p = Projectile::new(&ProjectileSpec::paper(nose)).unwrap();
         let prep = Prepared::new(&p, &Target::c40(), &prm).unwrap();
@@ -447,17 +448,19 @@ fn shipped_set(file: &str) -> ModelParams {
 
 #[test]
 fn table_comparison_after_calibration() {
-    // The shipped default (issue 12: eroding nose, a layer h0 tan(obliquity) (900 / v) over Li &
-    // Chen's crater, fitted jointly to Table 1 and the depths). What it achieves is asserted as a
-    // regression guard; the physics-only criteria it does NOT meet are printed and reported: RMS
-    // 4.3 > 3 deg, a rise of 1.3-1.9 deg per 100 m/s against 5-6 measured, a Table 4 gap of 4.2.
-    let c = compare_with_tables(&ModelParams::default_calibrated());
+    // Issue 12's joint set (params/joint-eroding-tangent.toml: eroding nose, a layer h0
+    // tan(obliquity) (900 / v) over Li & Chen's crater, fitted jointly to Table 1 and the
+    // depths; not the default because of its penetration band near grazing). What it achieves is
+    // asserted as a regression guard; the physics-only criteria it does NOT meet are printed and
+    // reported: RMS 4.3 > 3 deg, a rise of 1.3-1.9 deg per 100 m/s against 5-6, a Table 4 gap 4.2.
+    let c = compare_with_tables(&shipped_set("joint-eroding-tangent.toml"));
     assert!(c.rms_deg < 4.6, "Table 1 RMS {}", c.rms_deg);
     assert!(c.rise_flat > 1.0 && c.rise_ogive > 1.0);
     assert!(c.worst_table4_gap_deg < 5.0, "{}", c.worst_table4_gap_deg);
-    // The previous default (params/table1-crack-speed.toml: the same layer law by the secant,
-    // + yaw 4 deg, rigid), guarded at what it measured: RMS 3.59, rise 1.8 / 1.3, gap 6.0.
-    let c = compare_with_tables(&shipped_set("table1-crack-speed.toml"));
+    // The shipped default (params/default.toml, a copy of params/table1-crack-speed.toml: the
+    // layer by the secant, + yaw 4 deg, rigid), guarded at what it measured: RMS 3.59, rise
+    // 1.8 / 1.3, gap 6.0.
+    let c = compare_with_tables(&ModelParams::default_calibrated());
     assert!(c.rms_deg < 3.8, "Table 1 RMS {}", c.rms_deg);
     assert!(
         c.rise_flat > 1.0 && c.rise_ogive > 1.0,
@@ -496,9 +499,9 @@ fn table_comparison_after_calibration() {
     );
 }
 
-#[test]
-fn material_and_velocity_trends() {
-    let prm = ModelParams::default_calibrated();
+/// Counts over the four noses at 800 and 1000 m/s: tungsten above steel, steel above aluminium
+/// (both velocities), and of the 12 nose-material pairs those whose angle rises 800 -> 1000 m/s.
+fn trends(prm: &ModelParams) -> (usize, usize, usize) {
     let mut cases = Vec::new();
     for n in noses() {
         for m in [ALUMINIUM, STEEL_35CRMNSI, TUNGSTEN] {
@@ -507,14 +510,15 @@ fn material_and_velocity_trends() {
             }
         }
     }
-    let got = crit_many(&cases, &prm);
+    let got = crit_many(&cases, prm);
     println!(
-        "critical angle (deg)  nose            al 800/1000   steel 800/1000   tungsten 800/1000"
+        "{}: critical angle (deg)  nose  al 800/1000   steel 800/1000   tungsten 800/1000",
+        prm.name
     );
     for (i, n) in noses().iter().enumerate() {
         let g = &got[6 * i..6 * i + 6];
         println!(
-            "                      {:<14} {:>5.1} {:>5.1}   {:>5.1} {:>5.1}   {:>5.1} {:>5.1}",
+            "  {:<14} {:>5.1} {:>5.1}   {:>5.1} {:>5.1}   {:>5.1} {:>5.1}",
             n.name(),
             g[0],
             g[1],
@@ -532,15 +536,26 @@ fn material_and_velocity_trends() {
         .count();
     let rises = (0..12).filter(|k| got[2 * k + 1] > got[2 * k]).count();
     println!("tungsten > steel for {holds_w_steel}/4 noses, steel > aluminium for {holds_steel_al}/4, rise 800->1000 in {rises}/12 nose-material pairs");
-    // With the default set (issue 12's joint fit with an eroding nose) the order aluminium <
-    // steel < tungsten holds for every nose at 800 and 1000 m/s, and the angle rises from 800 to
-    // 1000 m/s in 11 of 12 nose-material pairs (flat tungsten falls by about 1 deg; see
-    // params/README.md). Guard what holds.
-    assert!(holds_w_steel == 4, "tungsten > steel for {holds_w_steel}/4");
-    assert!(
-        holds_steel_al == 4,
-        "steel > aluminium for {holds_steel_al}/4"
-    );
+    (holds_w_steel, holds_steel_al, rises)
+}
+
+#[test]
+fn material_and_velocity_trends() {
+    // The default set (table1-crack-speed, rigid): tungsten > steel for all 4 noses, steel >
+    // aluminium for 2 of 4 (the light aluminium flat and hemispherical bodies stop inside the
+    // spalled layer before reaching the intact concrete they would bounce off, so they ricochet
+    // only near grazing; the flat one falls with velocity; see params/README.md), and the angle
+    // rises from 800 to 1000 m/s in 11 of 12 nose-material pairs. Guard what holds.
+    let (w_steel, steel_al, rises) = trends(&ModelParams::default_calibrated());
+    assert!(w_steel == 4, "tungsten > steel for {w_steel}/4");
+    assert!(steel_al >= 2, "steel > aluminium for {steel_al}/4");
+    assert!(rises >= 11, "rises in {rises}/12");
+    // Issue 12's joint set (eroding nose): the order aluminium < steel < tungsten holds for every
+    // nose at 800 and 1000 m/s, and the angle rises in 11 of 12 pairs (flat tungsten falls by
+    // about 1 deg; see params/README.md).
+    let (w_steel, steel_al, rises) = trends(&shipped_set("joint-eroding-tangent.toml"));
+    assert!(w_steel == 4, "tungsten > steel for {w_steel}/4");
+    assert!(steel_al == 4, "steel > aluminium for {steel_al}/4");
     assert!(rises >= 11, "rises in {rises}/12");
 }
 
