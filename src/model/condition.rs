@@ -173,6 +173,10 @@ impl Condition {
         if let Some(y) = self.yaw_deg {
             params.yaw_deg = y;
         }
+        // A friction named by the condition is the target's, and wins over the set's.
+        if self.friction.is_some() {
+            params.friction = None;
+        }
         params.validate()?;
         Ok(params)
     }
@@ -194,6 +198,27 @@ pub fn load_params(path: Option<&Path>) -> Result<ModelParams, ModelError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sets_friction_applies_unless_the_condition_names_one() {
+        let base = ModelParams {
+            friction: Some(0.02),
+            ..ModelParams::uncalibrated()
+        };
+        let prep = Condition::default().prepare(&base).unwrap();
+        assert_eq!(prep.target.friction, 0.02);
+        let named = Condition {
+            friction: Some(0.3),
+            ..Condition::default()
+        };
+        assert_eq!(named.prepare(&base).unwrap().target.friction, 0.3);
+        // A set without one keeps the target's (the paper's 0.1).
+        let plain = Condition::default()
+            .prepare(&ModelParams::uncalibrated())
+            .unwrap();
+        assert_eq!(plain.target.friction, 0.1);
+        assert!(ModelParams::from_toml("friction = -0.1", "x").is_err());
+    }
 
     #[test]
     fn default_condition_is_the_papers_shot() {

@@ -34,6 +34,11 @@ impl Prepared {
     ) -> Result<Self, ModelError> {
         target.validate()?;
         params.validate()?;
+        // A set that carries its own (fitted) friction applies it to the target.
+        let target = &Target {
+            friction: params.friction.unwrap_or(target.friction),
+            ..target.clone()
+        };
         let surface = Surface::build(
             projectile,
             params.n_nose,
@@ -69,6 +74,14 @@ impl Prepared {
             return c * p.diameter_m;
         }
         let layer = match self.params.free_surface {
+            FreeSurface::Spall if self.params.spall_crater_ramp => {
+                let crater = self
+                    .params
+                    .ramp_depth_calibres
+                    .unwrap_or_else(|| li_chen_k(p))
+                    * p.diameter_m;
+                self.spall_depth_m(obliquity_deg, velocity_m_s).max(crater)
+            }
             FreeSurface::Spall | FreeSurface::Cover => {
                 self.spall_depth_m(obliquity_deg, velocity_m_s)
             }
