@@ -50,6 +50,7 @@ pub mod regression;
 pub mod sn;
 pub mod strd;
 pub mod sum;
+pub mod taguchi;
 pub mod tukey;
 
 /// Errors from the statistics engine. Messages name the factor, level, term or run concerned;
