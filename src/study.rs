@@ -16,6 +16,7 @@ mod extras;
 mod resolve;
 mod responses;
 pub mod spec;
+mod taguchi;
 
 use crate::report::{self, Report};
 use sha2::{Digest, Sha256};

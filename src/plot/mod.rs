@@ -11,7 +11,9 @@ mod critical_angle;
 mod half_normal;
 mod interaction;
 mod main_effects;
+mod pareto;
 mod regression;
+mod residuals;
 pub mod svg_check;
 mod trajectory;
 
@@ -21,7 +23,9 @@ pub use critical_angle::{critical_angle_svg, CriticalCurve, PaperPoint, PaperRan
 pub use half_normal::{half_normal_svg, HalfNormalPoint};
 pub use interaction::{interaction_svg, InteractionData};
 pub use main_effects::{main_effects_svg, FactorEffect, LevelEffect};
+pub use pareto::{pareto_svg, EffectBar};
 pub use regression::{regression_svg, BandPoint, RegressionPlot};
+pub use residuals::{residuals_svg, ResidualPanel};
 pub use trajectory::{trajectory_svg, TrajectoryPath, TrajectoryPlot};
 
 use plotters::coord::Shift;

@@ -11,11 +11,13 @@ mod html;
 mod json;
 mod markdown;
 mod tables;
+mod taguchi;
 mod types;
 
 pub use folder::{read_results, read_results_text, write_report, write_report_keeping};
 pub(crate) use html::CSS as HTML_CSS;
 pub use tables::{fmt_num, poly_text, ReportCell, ReportTable};
+pub use taguchi::TaguchiSection;
 pub use types::*;
 
 /// Errors from building or writing a report.

@@ -178,6 +178,7 @@ pub fn tables(r: &Report) -> Vec<ReportTable> {
     if let Some(pc) = &r.paper_check {
         t.extend(paper_check_tables(pc));
     }
+    t.extend(r.taguchi.iter().flat_map(super::taguchi::tables));
     t
 }
 

@@ -37,6 +37,9 @@ pub struct Report {
     pub warnings: Vec<String>,
     /// Data behind the figures.
     pub figures: FigureData,
+    /// Minitab-style Taguchi analysis: response tables, effects, residuals, confirmation.
+    #[serde(default)]
+    pub taguchi: Option<super::TaguchiSection>,
 }
 
 /// How the run was made.
@@ -449,5 +452,12 @@ pub(crate) fn draw_figures(r: &Report) -> Result<Vec<Figure>, ReportError> {
         )?;
         push("critical_angle.svg", c.title.clone(), svg);
     }
+    out.extend(
+        r.taguchi
+            .as_ref()
+            .map(super::taguchi::figures)
+            .transpose()?
+            .unwrap_or_default(),
+    );
     Ok(out)
 }

@@ -27,7 +27,7 @@ use super::lsmeans::CellFit;
 use super::range::Goal;
 use super::{t_quantile, StatsError};
 use serde::{Deserialize, Serialize};
-use statrs::distribution::{ContinuousCDF, FisherSnedecor};
+use statrs::distribution::{ContinuousCDF, FisherSnedecor, StudentsT};
 
 /// One factor's column of a response table.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
@@ -100,6 +100,9 @@ pub struct Residuals {
     pub fitted: Vec<f64>,
     /// Raw residual (observed minus fitted), in the response's unit.
     pub residuals: Vec<f64>,
+    /// Normal score of each residual (Blom: `Phi^-1((i - 3/8) / (n + 1/4))` for the i-th
+    /// smallest), for the normal probability plot.
+    pub normal_scores: Vec<f64>,
     /// Residual standard deviation of the model.
     pub residual_sd: f64,
 }
@@ -531,7 +534,12 @@ pub fn standardized(df: usize, f: f64, p: f64, dfe: f64) -> Result<f64, StatsErr
         // p = 1 (F = 0) gives 0; a p-value that underflowed keeps sqrt(F), the 1-df form.
         return Ok(if p >= 1.0 { 0.0 } else { f.max(0.0).sqrt() });
     }
-    t_quantile(1.0 - p, dfe)
+    // The lower tail keeps its digits when p is tiny (1 - p would round to 1).
+    let t = StudentsT::new(0.0, 1.0, dfe)
+        .map_err(|e| StatsError::invalid(e.to_string()))?
+        .inverse_cdf(p / 2.0)
+        .abs();
+    Ok(if t.is_finite() { t } else { f.max(0.0).sqrt() })
 }
 
 /// Fitted values and residuals of the final model (none when it has no error df).
@@ -547,11 +555,27 @@ fn residuals(
         return Ok(None);
     }
     let d = super::diagnostics::factorial(&t.model, factors, y, restore, None)?;
+    let residuals: Vec<f64> = d.observations.iter().map(|o| o.residual).collect();
     Ok(Some(Residuals {
         fitted: d.observations.iter().map(|o| o.fitted).collect(),
-        residuals: d.observations.iter().map(|o| o.residual).collect(),
+        normal_scores: blom_scores(&residuals),
+        residuals,
         residual_sd: t.model.mse.sqrt(),
     }))
+}
+
+/// Blom's normal scores of `x`, in `x`'s order (ties take consecutive ranks, stably).
+pub fn blom_scores(x: &[f64]) -> Vec<f64> {
+    use statrs::distribution::Normal;
+    let n = x.len() as f64;
+    let normal = Normal::new(0.0, 1.0).expect("the standard normal is valid");
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+    let mut z = vec![0.0; x.len()];
+    for (rank, &i) in order.iter().enumerate() {
+        z[i] = normal.inverse_cdf((rank as f64 + 1.0 - 0.375) / (n + 0.25));
+    }
+    z
 }
 
 /// The prediction at the best settings of the final model with Taguchi's intervals.
@@ -945,6 +969,16 @@ mod tests {
         assert!(close(ca.raw_means[1], 110.0 / 3.0, 1e-12));
         assert!(close(cb.means[0], 20.0, 1e-12) && close(cb.means[1], 30.0, 1e-12));
         assert!(close(ca.delta, 20.0, 1e-12));
+    }
+
+    #[test]
+    fn blom_scores_against_scipy() {
+        // scipy 1.17.1: norm.ppf((i - 0.375) / (3 + 0.25)) for i = 1, 2, 3 gives
+        // -0.8694237732888861, 0, 0.8694237732888861; returned in the data's order.
+        let z = blom_scores(&[5.0, -1.0, 2.0]);
+        assert!(close(z[0], 0.8694237732888861, 1e-9));
+        assert!(close(z[1], -0.8694237732888861, 1e-9));
+        assert!(z[2].abs() < 1e-12);
     }
 
     #[test]

@@ -214,6 +214,7 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
         warnings.extend(significant_pooled(&tables.base, t));
     }
     rep.warnings = warnings;
+    rep.taguchi = super::taguchi::section(study, plan, obs, &rep)?;
     Ok(rep)
 }
 
