@@ -60,7 +60,7 @@ pub fn residuals_svg(title: &str, p: &ResidualPanel<'_>) -> Result<String, PlotE
             let s = p.residual_sd;
             let (a, b) = (r_range.start, r_range.end);
             ch.draw_series(LineSeries::new(
-                [(a, a / s), (b, b / s)].into_iter(),
+                [(a, a / s), (b, b / s)],
                 colour(6).stroke_width(1),
             ))?;
         }

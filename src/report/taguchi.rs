@@ -127,9 +127,7 @@ fn confirmation_table(s: &TaguchiSection) -> ReportTable {
     };
     ReportTable {
         id: "taguchi_confirmation".into(),
-        title: format!(
-            "Prediction at the best settings with Taguchi's confirmation interval: n_eff = N / (1 + df of the terms in the prediction), CI = +- sqrt(F(1, df_e) V_e (1/n_eff + 1/r)) (Ross 1996, Taguchi Techniques for Quality Engineering, ch. 8); r = replicates per run for the mean, 1 for the S/N; n_eff used = V_e / Var(prediction) of the least-squares fit, equal to N / (1 + df) when balanced"
-        ),
+        title: "Prediction at the best settings with Taguchi's confirmation interval: n_eff = N / (1 + df of the terms in the prediction), CI = +- sqrt(F(1, df_e) V_e (1/n_eff + 1/r)) (Ross 1996, Taguchi Techniques for Quality Engineering, ch. 8); r = replicates per run for the mean, 1 for the S/N; n_eff used = V_e / Var(prediction) of the least-squares fit, equal to N / (1 + df) when balanced".to_string(),
         header: vec![
             "predicted".into(),
             "best settings".into(),

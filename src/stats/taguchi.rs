@@ -232,7 +232,18 @@ pub fn analyse(input: &TaguchiInput<'_>) -> Result<Taguchi, StatsError> {
         input.restore,
         input.goal,
     );
-    let pareto = standardized_effects(&base, last.as_ref(), input.level, &mut notes)?;
+    // The effects are judged on adjusted (Type III) sums of squares, each term adjusted for
+    // all the others (Minitab's adjusted SS; equal to the sequential ones when balanced).
+    let adjusted = anova::analyse(
+        input.factors,
+        input.y,
+        &AnovaOptions {
+            interactions: input.interactions.clone(),
+            ss_type: anova::SsType::Partial,
+            ..Default::default()
+        },
+    )?;
+    let pareto = standardized_effects(&adjusted, last.as_ref(), input.level, &mut notes)?;
     let last = last.unwrap_or(base);
     let residuals = residuals(&last, input.factors, input.y, input.restore, &mut notes)?;
     let mut confirmation = Vec::new();
@@ -434,7 +445,7 @@ fn standardized_effects(
             .filter_map(|r| Some((r.source.clone(), r.df, r.f?, r.p?, false)))
             .collect::<Vec<_>>();
         let method = format!(
-            "standardized effect = |t| of the term (sqrt(F) for 1 df; for more df, the |t| on {} error df with the same p-value as the term's F), error of the ANOVA as designed; line at t({:.3}, {})",
+            "standardized effect = |t| of the term on adjusted (Type III) sums of squares (sqrt(F) for 1 df; for more df, the |t| on {} error df with the same p-value as the term's F), error of the ANOVA as designed; line at t({:.3}, {})",
             e.df,
             1.0 - (1.0 - level) / 2.0,
             e.df
@@ -843,9 +854,9 @@ mod tests {
             ([62.0, 179.0 / 3.0, 187.0 / 3.0], 8.0 / 3.0, 3),
         ];
         for (col, (m, d, r)) in t.means.factors.iter().zip(want) {
-            for k in 0..3 {
-                assert!(close(col.means[k], m[k], 1e-12), "{col:?}");
-                assert!(close(col.raw_means[k], m[k], 1e-12), "{col:?}");
+            for (k, want) in m.iter().enumerate() {
+                assert!(close(col.means[k], *want, 1e-12), "{col:?}");
+                assert!(close(col.raw_means[k], *want, 1e-12), "{col:?}");
             }
             assert!(close(col.delta, d, 1e-12));
             assert_eq!(col.rank, r);
