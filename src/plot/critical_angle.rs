@@ -3,8 +3,7 @@
 //! (like its Table 1) as triangles. A nose keeps its colour across curve, bars and points.
 
 use super::{
-    colour, draw_legend, line_swatch, numeric_chart, padded_range, render, require_finite,
-    PlotError, SIZE,
+    colour, draw_legend, numeric_chart, padded_range, render, require_finite, PlotError, SIZE,
 };
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -88,6 +87,30 @@ pub fn critical_angle_svg(
     let x_range = padded_range(xs);
     let y_range = padded_range(ys);
     let offset = 0.006 * (x_range.end - x_range.start);
+    let mut obstacles: Vec<(f64, f64)> = curves
+        .iter()
+        .flat_map(|c| super::densify(&c.points, 20))
+        .chain(ranges.iter().flat_map(|r| {
+            super::densify(
+                &[(r.velocity_m_s, r.low_deg), (r.velocity_m_s, r.high_deg)],
+                10,
+            )
+        }))
+        .chain(points.iter().map(|p| (p.velocity_m_s, p.angle_deg)))
+        .collect();
+    obstacles.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let rows = curves.len() + usize::from(!ranges.is_empty()) + usize::from(!points.is_empty());
+    let chars = curves
+        .iter()
+        .map(|c| c.nose.chars().count())
+        .chain([
+            ranges_label.chars().count() + 8,
+            points_label.chars().count() + 11,
+        ])
+        .max()
+        .unwrap_or(10);
+    let (position, y_range) =
+        super::place_legend(&x_range, &y_range, &obstacles, rows, chars, SIZE);
     render(PLOT, SIZE, |root| {
         let mut chart = numeric_chart(
             root,
@@ -98,16 +121,38 @@ pub fn critical_angle_svg(
             "impact velocity (m/s)",
             "critical obliquity from the normal (deg)",
         )?;
-        for c in curves {
+        // Each curve has its own dash pattern and marker, so curves that coincide stay visible.
+        for (k, c) in curves.iter().enumerate() {
             let col = colour_of(&c.nose);
-            chart
-                .draw_series(LineSeries::new(
+            let (_, dash, marker) = super::series_style(k);
+            let series = match dash {
+                None => chart.draw_series(LineSeries::new(
                     c.points.iter().copied(),
                     col.stroke_width(2),
-                ))?
-                .label(c.nose.clone())
-                .legend(line_swatch(col.stroke_width(2)));
-            chart.draw_series(c.points.iter().map(|&p| Circle::new(p, 3, col.filled())))?;
+                ))?,
+                Some((on, off)) => chart.draw_series(DashedLineSeries::new(
+                    c.points.iter().copied(),
+                    on,
+                    off,
+                    col.stroke_width(2),
+                ))?,
+            };
+            let (a, b) = super::swatch_segments(dash);
+            let m = marker.clone();
+            series.label(c.nose.clone()).legend(move |p| {
+                EmptyElement::at(p)
+                    + PathElement::new(vec![(a.0, 0), (a.1, 0)], col.stroke_width(2))
+                    + PathElement::new(vec![(b.0, 0), (b.1, 0)], col.stroke_width(2))
+                    + Polygon::new(
+                        m.iter().map(|&(dx, dy)| (dx + 11, dy)).collect::<Vec<_>>(),
+                        col.filled(),
+                    )
+            });
+            chart.draw_series(
+                c.points
+                    .iter()
+                    .map(|&p| EmptyElement::at(p) + Polygon::new(marker.clone(), col.filled())),
+            )?;
         }
         let mut first_range = true;
         for (k, r) in ranges.iter().enumerate() {
@@ -142,7 +187,7 @@ pub fn critical_angle_svg(
                 }
             }
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
+        draw_legend(&mut chart, position)
     })
 }
 

@@ -2,7 +2,8 @@
 //! B level). Parallel lines mean no interaction; crossing or diverging lines mean one.
 
 use super::{
-    category_chart, colour, draw_legend, padded_range, render, require_finite, PlotError, SIZE,
+    axis_name, category_chart, draw_legend, padded_range, place_legend_normalized, render,
+    require_finite, series_style, styled_swatch, PlotError, SIZE,
 };
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -50,6 +51,32 @@ pub fn interaction_svg(
         .collect();
     require_finite(PLOT, "cell means", values.iter().copied())?;
     let y_range = padded_range(values);
+    let labels: Vec<String> = data
+        .levels_b
+        .iter()
+        .map(|l| level_label(&data.factor_b, l))
+        .collect();
+    // The legend goes in a corner with no cell mean or line under it (or above them all).
+    let norm: Vec<(f64, f64)> = data
+        .cell_means
+        .iter()
+        .flat_map(|row| {
+            let pts: Vec<(f64, f64)> = row
+                .iter()
+                .enumerate()
+                .filter_map(|(a, m)| {
+                    m.map(|m| {
+                        let x = (a as f64 + 0.5) / na as f64;
+                        (x, (m - y_range.start) / (y_range.end - y_range.start))
+                    })
+                })
+                .collect();
+            super::densify(&pts, 20)
+        })
+        .collect();
+    let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(8);
+    let (bw, bh) = super::legend_box_fraction(labels.len(), chars, SIZE);
+    let (position, y_range) = place_legend_normalized(&norm, bw, bh, &y_range);
     render(PLOT, SIZE, |root| {
         let mut chart = category_chart(
             root,
@@ -61,23 +88,41 @@ pub fn interaction_svg(
             y_label,
         )?;
         for (b, row) in data.cell_means.iter().enumerate() {
-            let c = colour(b);
+            let (c, dash, marker) = series_style(b);
             // Lines join consecutive cells that both exist; a missing cell breaks the line.
             let pts: Vec<(SegmentValue<usize>, f64)> = row
                 .iter()
                 .enumerate()
                 .filter_map(|(a, m)| m.map(|m| (SegmentValue::CenterOf(a), m)))
                 .collect();
-            chart
-                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
-                .label(format!("{} = {}", data.factor_b, data.levels_b[b]))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-            chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))?;
+            let series = match dash {
+                None => chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?,
+                Some((on, off)) => chart.draw_series(DashedLineSeries::new(
+                    pts.clone(),
+                    on,
+                    off,
+                    c.stroke_width(2),
+                ))?,
+            };
+            series
+                .label(labels[b].clone())
+                .legend(move |p| styled_swatch!(b, p));
+            chart.draw_series(
+                pts.into_iter()
+                    .map(|p| EmptyElement::at(p) + Polygon::new(marker.clone(), c.filled())),
+            )?;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
+        draw_legend(&mut chart, position)
     })
+}
+
+/// A legend entry for one level: `nose = ogive`, `velocity = 800 m/s`.
+pub(crate) fn level_label(factor: &str, level: &str) -> String {
+    let name = axis_name(factor);
+    match name.rsplit_once(" (") {
+        Some((stem, unit)) => format!("{stem} = {level} {}", unit.trim_end_matches(')')),
+        None => format!("{name} = {level}"),
+    }
 }
 
 #[cfg(test)]
@@ -98,14 +143,15 @@ mod tests {
         let s = assert_svg(
             &svg,
             &[
-                "velocity_m_s = 800",
-                "velocity_m_s = 1000",
+                "velocity = 800 m/s",
+                "velocity = 1000 m/s",
                 "conical",
                 "nose",
             ],
             3,
         );
-        assert!(s.count("circle") >= 3);
+        // One marker per cell mean and one per legend entry, shaped per series.
+        assert!(s.count("polygon") >= 5, "{:?}", s.elements);
     }
 
     #[test]

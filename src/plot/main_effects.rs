@@ -51,14 +51,17 @@ pub fn main_effects_svg(
         let (head, body) = root.split_vertically(36);
         head.titled(title, (FONT, 20))?;
         let (legend_area, panels_area) = body.split_vertically(24);
-        draw_legend(&legend_area)?;
+        let with_se = factors
+            .iter()
+            .flat_map(|f| &f.levels)
+            .any(|l| l.std_error.is_some_and(|s| s.is_finite() && s > 0.0));
+        draw_legend(&legend_area, with_se)?;
         let panels = panels_area.split_evenly((1, factors.len()));
         for (k, (panel, factor)) in panels.iter().zip(factors).enumerate() {
             let n = factor.levels.len();
             let mut chart = ChartBuilder::on(panel)
-                .caption(&factor.factor, (FONT, 16))
                 .margin(8)
-                .x_label_area_size(34)
+                .x_label_area_size(46)
                 .y_label_area_size(if k == 0 { 56 } else { 40 })
                 .build_cartesian_2d(categories(n), y_range.clone())?;
             let labels: Vec<String> = factor.levels.iter().map(|l| l.level.clone()).collect();
@@ -73,11 +76,11 @@ pub fn main_effects_svg(
                 .x_labels(n + 1)
                 .x_label_formatter(&fmt)
                 .y_label_formatter(&tick)
-                .label_style((FONT, 12))
-                .axis_desc_style((FONT, 13))
-                .x_desc("level");
+                .label_style((FONT, super::TICK_PX))
+                .axis_desc_style((FONT, super::AXIS_PX))
+                .x_desc(super::axis_name(&factor.factor));
             if k == 0 {
-                mesh.y_desc(y_label);
+                mesh.y_desc(super::axis_name(y_label));
             }
             mesh.draw()?;
             let line = colour(0);
@@ -112,20 +115,23 @@ pub fn main_effects_svg(
     })
 }
 
+/// The legend strip above the panels: it names the error bars only when some are drawn.
 fn draw_legend(
     area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    with_se: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let c = colour(0);
     area.draw(&Circle::new((70, 12), 5, c.filled()))?;
-    area.draw(&PathElement::new(
-        vec![(70, 4), (70, 20)],
-        c.stroke_width(1),
-    ))?;
-    area.draw(&Text::new(
-        "level mean \u{b1} 1 standard error",
-        (82, 6),
-        (FONT, 13),
-    ))?;
+    let text = if with_se {
+        area.draw(&PathElement::new(
+            vec![(70, 4), (70, 20)],
+            c.stroke_width(1),
+        ))?;
+        "level mean \u{b1} 1 standard error"
+    } else {
+        "level mean (one value per run: no error bars)"
+    };
+    area.draw(&Text::new(text, (82, 6), (FONT, 13)))?;
     area.draw(&PathElement::new(
         vec![(330, 12), (360, 12)],
         ShapeStyle::from(&colour(6)).stroke_width(1),
@@ -165,7 +171,7 @@ mod tests {
             &svg,
             &[
                 "nose",
-                "velocity_m_s",
+                "velocity (m/s)",
                 "critical angle (deg)",
                 "L3",
                 "grand mean",
@@ -174,6 +180,20 @@ mod tests {
         );
         // one filled marker per level mean plus one in the legend
         assert!(s.count("circle") >= 7, "{:?}", s.elements);
+    }
+
+    #[test]
+    fn axes_named_by_factor_and_legend_true_without_error_bars() {
+        let mut f = factor("velocity_m_s", &[62.0, 59.7, 62.3]);
+        for l in &mut f.levels {
+            l.std_error = None;
+        }
+        let svg = main_effects_svg("S/N", "S/N ratio (dB)", &[f], 61.0).unwrap();
+        let s = assert_svg(&svg, &["velocity (m/s)", "no error bars"], 3);
+        assert!(!s
+            .texts
+            .iter()
+            .any(|t| t == "level" || t.contains("standard error")));
     }
 
     #[test]

@@ -14,6 +14,7 @@ mod main_effects;
 mod pareto;
 mod regression;
 mod residuals;
+mod style;
 pub mod svg_check;
 mod trajectory;
 
@@ -26,6 +27,11 @@ pub use main_effects::{main_effects_svg, FactorEffect, LevelEffect};
 pub use pareto::{pareto_svg, EffectBar};
 pub use regression::{regression_svg, BandPoint, RegressionPlot};
 pub use residuals::{residuals_svg, ResidualPanel};
+pub use style::axis_name;
+pub(crate) use style::{
+    densify, legend_box_fraction, place_legend, place_legend_normalized, series_style,
+    styled_swatch, swatch_segments, AXIS_PX, TICK_PX,
+};
 pub use trajectory::{trajectory_svg, TrajectoryPath, TrajectoryPlot};
 
 use plotters::coord::Shift;
@@ -93,7 +99,8 @@ where
     Ok(buf)
 }
 
-/// Draws the series legend in the house style (13 px labels on a pale box) at `position`.
+/// Draws the series legend in the house style (13 px labels on a pale box) at `position`
+/// (choose it with [`place_legend`] so it covers no data).
 pub(crate) fn draw_legend<'a, 'b: 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, SVGBackend<'b>, CT>,
     position: SeriesLabelPosition,
@@ -204,10 +211,10 @@ pub(crate) fn numeric_chart<'a, 'b>(
         .configure_mesh()
         .x_label_formatter(&tick)
         .y_label_formatter(&tick)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
-        .x_desc(x_desc)
-        .y_desc(y_desc)
+        .label_style((FONT, TICK_PX))
+        .axis_desc_style((FONT, AXIS_PX))
+        .x_desc(axis_name(x_desc))
+        .y_desc(axis_name(y_desc))
         .draw()?;
     Ok(chart)
 }
@@ -237,10 +244,10 @@ pub(crate) fn category_chart<'a, 'b>(
         .x_labels(n + 1)
         .x_label_formatter(&fmt)
         .y_label_formatter(&tick)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
-        .x_desc(x_desc)
-        .y_desc(y_desc)
+        .label_style((FONT, TICK_PX))
+        .axis_desc_style((FONT, AXIS_PX))
+        .x_desc(axis_name(x_desc))
+        .y_desc(axis_name(y_desc))
         .draw()?;
     Ok(chart)
 }

@@ -70,6 +70,12 @@ pub fn regression_svg(p: &RegressionPlot) -> Result<String, PlotError> {
             .chain(p.band.iter().flat_map(|b| [b.pi_low, b.pi_high])),
     );
     let pct = format!("{:.0} %", 100.0 * p.level);
+    let mut obstacles: Vec<(f64, f64)> = p.points.clone();
+    for b in &p.band {
+        obstacles.extend([(b.x, b.fit), (b.x, b.pi_low), (b.x, b.pi_high)]);
+        obstacles.extend(super::densify(&[(b.x, b.pi_low), (b.x, b.pi_high)], 8));
+    }
+    let (position, y_range) = super::place_legend(&x_range, &y_range, &obstacles, 4, 22, SIZE);
     render(PLOT, SIZE, |root| {
         let mut chart = numeric_chart(
             root,
@@ -117,7 +123,7 @@ pub fn regression_svg(p: &RegressionPlot) -> Result<String, PlotError> {
             .draw_series(p.points.iter().map(|&q| Circle::new(q, 5, pt_c.filled())))?
             .label("data")
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, pt_c.filled()));
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
+        draw_legend(&mut chart, position)
     })
 }
 

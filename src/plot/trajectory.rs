@@ -8,6 +8,7 @@ use super::{
 };
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 
 /// One trajectory: the obliquity it started at, what happened, and the nose-tip path.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -42,14 +43,33 @@ pub fn trajectory_svg(p: &TrajectoryPlot) -> Result<String, PlotError> {
             .iter()
             .flat_map(|t| t.points_mm.iter().flat_map(|&(x, y)| [x, y])),
     )?;
-    let x_range = padded_range(p.paths.iter().flat_map(|t| t.points_mm.iter().map(|q| q.0)));
-    let y_range = padded_range(
-        p.paths
-            .iter()
-            .flat_map(|t| t.points_mm.iter().map(|q| q.1))
-            .chain([0.0]),
+    let paths: Vec<Vec<(f64, f64)>> = p.paths.iter().map(|t| clip_at_exit(&t.points_mm)).collect();
+    let x_range = padded_range(paths.iter().flatten().map(|q| q.0));
+    let y_range = padded_range(paths.iter().flatten().map(|q| q.1).chain([0.0]));
+    let (size, x_range, y_range) = equal_aspect(x_range, y_range);
+    let obstacles: Vec<(f64, f64)> = paths
+        .iter()
+        .flat_map(|t| super::densify(t, 4))
+        .chain(super::densify(
+            &[(x_range.start, 0.0), (x_range.end, 0.0)],
+            40,
+        ))
+        .collect();
+    let chars = p
+        .paths
+        .iter()
+        .map(|t| t.outcome.chars().count() + 10)
+        .max()
+        .unwrap_or(12);
+    let (position, y_range) = super::place_legend(
+        &x_range,
+        &y_range,
+        &obstacles,
+        p.paths.len() + 1,
+        chars,
+        size,
     );
-    render(PLOT, SIZE, |root| {
+    render(PLOT, size, |root| {
         let mut chart = numeric_chart(
             root,
             &p.title,
@@ -67,18 +87,54 @@ pub fn trajectory_svg(p: &TrajectoryPlot) -> Result<String, PlotError> {
             )))?
             .label("target face")
             .legend(line_swatch(face.stroke_width(2)));
-        for (i, t) in p.paths.iter().enumerate() {
+        for (i, (t, path)) in p.paths.iter().zip(&paths).enumerate() {
             let c = colour(if i >= 6 { i + 1 } else { i });
             chart
-                .draw_series(LineSeries::new(
-                    t.points_mm.iter().copied(),
-                    c.stroke_width(2),
-                ))?
+                .draw_series(LineSeries::new(path.iter().copied(), c.stroke_width(2)))?
                 .label(format!("{} deg: {}", tick(&t.obliquity_deg), t.outcome))
                 .legend(line_swatch(c.stroke_width(2)));
         }
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
+        draw_legend(&mut chart, position)
     })
+}
+
+/// The path up to where the nose tip comes back out through the face (y = 0 after it went
+/// in), the crossing interpolated: what follows is free flight the model does not describe.
+pub(crate) fn clip_at_exit(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(points.len());
+    let mut inside = false;
+    for (k, &q) in points.iter().enumerate() {
+        if inside && q.1 >= 0.0 {
+            let prev = points[k - 1];
+            let t = if q.1 != prev.1 {
+                prev.1 / (prev.1 - q.1)
+            } else {
+                1.0
+            };
+            out.push((prev.0 + t * (q.0 - prev.0), 0.0));
+            return out;
+        }
+        inside |= q.1 < 0.0;
+        out.push(q);
+    }
+    out
+}
+
+/// A figure size and ranges with one millimetre the same length along both axes: the height
+/// follows the data's aspect within 300-720 px, then the shorter span is widened.
+fn equal_aspect(x: Range<f64>, y: Range<f64>) -> ((u32, u32), Range<f64>, Range<f64>) {
+    let (w, margins_w, margins_h) = (SIZE.0, 24.0 + 60.0, 24.0 + 44.0 + 30.0);
+    let area_w = w as f64 - margins_w;
+    let (dx, dy) = (x.end - x.start, y.end - y.start);
+    let area_h = (area_w * dy / dx).clamp(300.0 - margins_h, 720.0 - margins_h);
+    let h = (area_h + margins_h).round() as u32;
+    let scale = (dx / area_w).max(dy / area_h);
+    let (nx, ny) = (scale * area_w, scale * area_h);
+    let xc = 0.5 * (x.start + x.end);
+    let x = xc - 0.5 * nx..xc + 0.5 * nx;
+    // Keep the top where it is (the face and exits are there); grow downwards.
+    let y = y.end - ny..y.end;
+    ((w, h), x, y)
 }
 
 #[cfg(test)]
