@@ -270,6 +270,7 @@ mod tests {
                 contribution: vec![ContributionBar {
                     source: "nose".into(),
                     percent: 100.0,
+                    pooled: false,
                 }],
                 ..Default::default()
             },
@@ -348,6 +349,7 @@ mod tests {
         r.figures.contribution = vec![ContributionBar {
             source: "x".into(),
             percent: f64::NAN,
+            pooled: false,
         }];
         assert!(write_report(&dir, &r).is_err());
         assert_eq!(fs::read_dir(d.path()).unwrap().count(), 0);

@@ -399,8 +399,10 @@ fn effect_figures(
         .map(|r| ContributionBar {
             source: r.source.clone(),
             percent: r.percent,
+            pooled: false,
         })
         .collect();
+    super::taguchi::mark_pooled(&mut rep.figures.contribution, last);
     rep.figures.half_normal = half_normal(&tables.base, &obs.unit);
     for &(a, b) in &plan.interactions {
         rep.figures

@@ -7,7 +7,9 @@ use super::analysis::{factor_columns, flatten, goal, pretty};
 use super::resolve::Plan;
 use super::responses::Observations;
 use super::{Study, StudyError};
+use crate::plot::ContributionBar;
 use crate::report::{self, Report, TaguchiSection};
+use crate::stats::anova::AnovaTable;
 use crate::stats::taguchi::{self, SnInput, TaguchiInput};
 
 /// The Taguchi section of the report, from the same observations the ANOVA used (`rep` is the
@@ -89,4 +91,32 @@ pub(crate) fn section(
             .map(|d| (d.factor_a.clone(), d.factor_b.clone()))
             .collect(),
     }))
+}
+
+/// Adds the terms pooled into the error of `t` to the contribution bars, marked, before the
+/// error bar (100 SS / SST each; their share is also inside the error bar, which says so).
+pub(crate) fn mark_pooled(bars: &mut Vec<ContributionBar>, t: &AnovaTable) {
+    if t.pooling.is_empty() {
+        return;
+    }
+    let Some(sst) = t.row("Total").map(|r| r.ss).filter(|&s| s > 0.0) else {
+        return;
+    };
+    let at = bars
+        .iter()
+        .position(|b| b.source == "Error")
+        .unwrap_or(bars.len());
+    if let Some(e) = bars.get_mut(at) {
+        e.source = "Error (with the pooled terms)".into();
+    }
+    for (k, p) in t.pooling.iter().enumerate() {
+        bars.insert(
+            at + k,
+            ContributionBar {
+                source: p.source.clone(),
+                percent: 100.0 * p.ss / sst,
+                pooled: true,
+            },
+        );
+    }
 }
