@@ -131,7 +131,7 @@ pub fn contribution_svg(title: &str, bars: &[ContributionBar]) -> Result<String,
             Text::new(
                 format!("{:.1} %", b.percent),
                 (SegmentValue::CenterOf(i), b.percent.max(0.0) + 0.03 * hi),
-                (FONT, 13)
+                (FONT, 14)
                     .into_font()
                     .color(&BLACK)
                     .pos(Pos::new(HPos::Center, VPos::Bottom)),

@@ -106,14 +106,14 @@ pub fn half_normal_svg(
     })
 }
 
-/// Requested label size (written as 0.87 of it, 12.2 px).
+/// Requested label size (written as 0.806 of it, 11.3 px).
 const LABEL_PX: u32 = 14;
 /// Label box height in px.
 const LABEL_H: i32 = 14;
 /// The plotting area of a house chart of [`SIZE`], in px: left, top, right, bottom.
 const AREA: (f64, f64, f64, f64) = (72.0, 38.0, 708.0, 384.0);
 
-/// Estimated width of a label in px (0.56 em a character at 12.2 px).
+/// Estimated width of a label in px (about 0.6 em a character at 11.3 px, rounded up).
 fn label_width(s: &str) -> i32 {
     (s.chars().count() as f64 * 6.9).ceil() as i32 + 2
 }

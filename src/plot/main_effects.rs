@@ -131,12 +131,12 @@ fn draw_legend(
     } else {
         "level mean (one value per run: no error bars)"
     };
-    area.draw(&Text::new(text, (82, 6), (FONT, 13)))?;
+    area.draw(&Text::new(text, (82, 6), (FONT, 14)))?;
     area.draw(&PathElement::new(
         vec![(330, 12), (360, 12)],
         ShapeStyle::from(&colour(6)).stroke_width(1),
     ))?;
-    area.draw(&Text::new("grand mean", (368, 6), (FONT, 13)))?;
+    area.draw(&Text::new("grand mean", (368, 6), (FONT, 14)))?;
     Ok(())
 }
 

@@ -99,7 +99,8 @@ where
     Ok(buf)
 }
 
-/// Draws the series legend in the house style (13 px labels on a pale box) at `position`
+/// Draws the series legend in the house style (14 px requested, 11.3 px written, on a pale
+/// box) at `position`
 /// (choose it with [`place_legend`] so it covers no data).
 pub(crate) fn draw_legend<'a, 'b: 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, SVGBackend<'b>, CT>,
@@ -107,7 +108,7 @@ pub(crate) fn draw_legend<'a, 'b: 'a, CT: plotters::coord::CoordTranslate>(
 ) -> Result<(), Box<dyn std::error::Error>> {
     chart
         .configure_series_labels()
-        .label_font((FONT, 13))
+        .label_font((FONT, 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .position(position)

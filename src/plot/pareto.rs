@@ -45,7 +45,7 @@ pub fn pareto_svg(
         head.draw(&Text::new(
             line_text.to_string(),
             (16, 32),
-            (FONT, 13).into_font().color(&BLACK),
+            (FONT, 14).into_font().color(&BLACK),
         ))?;
         // Bar i (largest first) sits in segment n - 1 - i, so the largest is at the top.
         let mut chart = house_builder(&body, "", 1)
@@ -63,7 +63,7 @@ pub fn pareto_svg(
             .y_labels(n + 1)
             .y_label_formatter(&at)
             .x_label_formatter(&tick)
-            .label_style((FONT, 13))
+            .label_style((FONT, 14))
             .axis_desc_style((FONT, 14))
             .x_desc(x_label)
             .draw()?;

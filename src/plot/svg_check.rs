@@ -16,12 +16,68 @@ pub struct SvgSummary {
     pub texts: Vec<String>,
     /// Every attribute value, as (element, attribute, value).
     pub attributes: Vec<(String, String, String)>,
+    /// Every element with its own attributes, in document order.
+    pub nodes: Vec<(String, Vec<(String, String)>)>,
 }
 
 impl SvgSummary {
     /// Count of elements of this name.
     pub fn count(&self, name: &str) -> usize {
         self.elements.get(name).copied().unwrap_or(0)
+    }
+    /// The attribute `key` of node `i`, as a number.
+    pub fn num(&self, i: usize, key: &str) -> Option<f64> {
+        self.nodes[i]
+            .1
+            .iter()
+            .find(|(k, _)| k == key)
+            .and_then(|(_, v)| v.trim_end_matches("px").parse().ok())
+    }
+    /// The smallest `font-size` of any `<text>` (px), if any text has one.
+    pub fn min_font_px(&self) -> Option<f64> {
+        (0..self.nodes.len())
+            .filter(|&i| self.nodes[i].0 == "text")
+            .filter_map(|i| self.num(i, "font-size"))
+            .reduce(f64::min)
+    }
+    /// The drawn points of data-like elements (circle centres, polygon and polyline vertices).
+    pub fn points(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for (i, (name, attrs)) in self.nodes.iter().enumerate() {
+            match name.as_str() {
+                "circle" => {
+                    if let (Some(x), Some(y)) = (self.num(i, "cx"), self.num(i, "cy")) {
+                        out.push((x, y));
+                    }
+                }
+                "polygon" | "polyline" => {
+                    let pts = attrs.iter().find(|(k, _)| k == "points").map(|(_, v)| v);
+                    for pair in pts.into_iter().flat_map(|v| v.split_whitespace()) {
+                        let mut it = pair.split(',').map(|c| c.parse::<f64>());
+                        if let (Some(Ok(x)), Some(Ok(y))) = (it.next(), it.next()) {
+                            out.push((x, y));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        out
+    }
+    /// The house legend's box (the pale rectangle with opacity 0.85): x, y, width, height.
+    pub fn legend_box(&self) -> Option<[f64; 4]> {
+        (0..self.nodes.len()).find_map(|i| {
+            let (name, attrs) = &self.nodes[i];
+            let pale = attrs.iter().any(|(k, v)| k == "opacity" && v == "0.85");
+            (name == "rect" && pale).then(|| {
+                [
+                    self.num(i, "x").unwrap_or(0.0),
+                    self.num(i, "y").unwrap_or(0.0),
+                    self.num(i, "width").unwrap_or(0.0),
+                    self.num(i, "height").unwrap_or(0.0),
+                ]
+            })
+        })
     }
     /// Elements that can carry a plotted series (lines, paths, polygons, markers, bars).
     pub fn series_elements(&self) -> usize {
@@ -114,6 +170,7 @@ pub fn check_svg(doc: &str) -> Result<SvgSummary, String> {
                 summary.root = name.clone();
             }
             *summary.elements.entry(name.clone()).or_insert(0) += 1;
+            summary.nodes.push((name.clone(), attrs.clone()));
             for (k, v) in attrs {
                 summary.attributes.push((name.clone(), k, v));
             }

@@ -122,7 +122,7 @@ pub(crate) fn clip_at_exit(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 
 /// A figure size and ranges with one millimetre the same length along both axes: the height
 /// follows the data's aspect within 300-720 px, then the shorter span is widened.
-fn equal_aspect(x: Range<f64>, y: Range<f64>) -> ((u32, u32), Range<f64>, Range<f64>) {
+pub(crate) fn equal_aspect(x: Range<f64>, y: Range<f64>) -> ((u32, u32), Range<f64>, Range<f64>) {
     let (w, margins_w, margins_h) = (SIZE.0, 24.0 + 60.0, 24.0 + 44.0 + 30.0);
     let area_w = w as f64 - margins_w;
     let (dx, dy) = (x.end - x.start, y.end - y.start);
