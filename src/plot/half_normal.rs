@@ -163,6 +163,10 @@ pub(crate) fn label_offsets(
             (7, h + 6),
             (-w - 7, -2 * h - 6),
             (-w - 7, h + 6),
+            (7, -3 * h - 10),
+            (w / 2, -2 * h - 6),
+            (-w - 7, -3 * h - 10),
+            (7, 2 * h + 10),
         ];
         let overlap = |(dx, dy): (i32, i32)| -> f64 {
             let b = [
