@@ -17,6 +17,7 @@ mod ranking;
 mod resolve;
 mod responses;
 pub mod spec;
+mod taguchi;
 
 use crate::report::{self, Report};
 use sha2::{Digest, Sha256};

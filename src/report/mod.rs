@@ -12,6 +12,7 @@ mod json;
 mod markdown;
 mod swap;
 mod tables;
+mod taguchi;
 mod types;
 pub mod warnings;
 
@@ -21,6 +22,7 @@ pub use folder::{
 };
 pub(crate) use html::{CSS as HTML_CSS, HEAD as HTML_HEAD};
 pub use tables::{fmt_num, fmt_p, poly_text, ReportCell, ReportTable};
+pub use taguchi::TaguchiSection;
 pub use types::*;
 
 /// Errors from building or writing a report.

@@ -46,6 +46,9 @@ pub struct Report {
     /// only these and keeps every other entry.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub manifest: Vec<String>,
+    /// Minitab-style Taguchi analysis: response tables, effects, residuals, confirmation.
+    #[serde(default)]
+    pub taguchi: Option<super::TaguchiSection>,
 }
 
 /// How the run was made.
@@ -501,5 +504,12 @@ pub(crate) fn draw_figures(r: &Report) -> Result<Vec<Figure>, ReportError> {
         )?;
         push("critical_angle.svg", c.title.clone(), svg);
     }
+    out.extend(
+        r.taguchi
+            .as_ref()
+            .map(super::taguchi::figures)
+            .transpose()?
+            .unwrap_or_default(),
+    );
     Ok(out)
 }

@@ -230,6 +230,7 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
         warnings.extend(significant_pooled(&tables.base, t));
     }
     rep.warnings = warnings;
+    rep.taguchi = super::taguchi::section(study, plan, obs, &rep)?;
     Ok(rep)
 }
 
@@ -414,8 +415,10 @@ fn effect_figures(
         .map(|r| ContributionBar {
             source: r.source.clone(),
             percent: r.percent,
+            pooled: false,
         })
         .collect();
+    super::taguchi::mark_pooled(&mut rep.figures.contribution, last);
     rep.figures.half_normal = half_normal(&tables.base, &obs.unit);
     for &(a, b) in &plan.interactions {
         rep.figures
