@@ -258,6 +258,10 @@ impl Study {
     }
 }
 
+/// Most worker threads a study runs on (`--jobs`): each holds a stack and a model; 100 000
+/// exhausted the machine instead of failing.
+pub const MAX_JOBS: usize = 256;
+
 /// How to run a study.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -275,10 +279,15 @@ pub fn run(study: &Study, options: &RunOptions) -> Result<Report, StudyError> {
         .jobs
         .unwrap_or_else(|| {
             std::thread::available_parallelism()
-                .map(|n| n.get())
+                .map(|n| n.get().min(MAX_JOBS))
                 .unwrap_or(1)
         })
         .max(1);
+    if jobs > MAX_JOBS {
+        return Err(StudyError::Model(format!(
+            "{jobs} worker threads: expected at most {MAX_JOBS}"
+        )));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()

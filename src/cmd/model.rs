@@ -396,11 +396,26 @@ fn run_calibrate(a: CalibrateArgs) -> CmdResult {
     print_record(&rows, a.format)
 }
 
+/// Most velocities `model map` takes (`--velocities`): 12 critical-angle searches each, so
+/// 10 000 is already hours of work; 2^64 - 1 overflowed the allocation.
+pub const MAX_MAP_VELOCITIES: usize = 10_000;
+
 fn run_map(a: MapArgs) -> CmdResult {
-    if !(a.velocity_lo_m_s > 0.0 && a.velocity_hi_m_s >= a.velocity_lo_m_s && a.velocities >= 1) {
+    if !(a.velocity_lo_m_s.is_finite()
+        && a.velocity_hi_m_s.is_finite()
+        && a.velocity_lo_m_s > 0.0
+        && a.velocity_hi_m_s >= a.velocity_lo_m_s
+        && a.velocities >= 1)
+    {
         return Err(CliError::input(
-            "velocities: expected 0 < lo <= hi and a count >= 1",
+            "--velocity-lo-m-s, --velocity-hi-m-s, --velocities: expected finite 0 < lo <= hi and a count >= 1",
         ));
+    }
+    if a.velocities > MAX_MAP_VELOCITIES {
+        return Err(CliError::input(format!(
+            "--velocities {}: expected at most {MAX_MAP_VELOCITIES}",
+            a.velocities
+        )));
     }
     let params = match &a.params {
         Some(p) => ModelParams::load(p).map_err(model_err)?,

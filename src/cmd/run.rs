@@ -108,8 +108,11 @@ pub(crate) fn summary(
 /// Runs `ricochet run`.
 pub fn run(args: RunArgs) -> CmdResult {
     let start = Instant::now();
-    if args.jobs == Some(0) {
-        return Err(CliError::input("--jobs must be at least 1"));
+    if let Some(j) = args.jobs.filter(|j| !(1..=study::MAX_JOBS).contains(j)) {
+        return Err(CliError::input(format!(
+            "--jobs {j}: expected 1 to {}",
+            study::MAX_JOBS
+        )));
     }
     let study = match &args.study {
         Some(p) => Study::load(p).map_err(study_error)?,

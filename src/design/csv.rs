@@ -15,12 +15,51 @@ pub struct ParsedArray {
     pub one_based: bool,
 }
 
+/// Most columns read from an array file: the exact word-length pattern's cost and memory grow
+/// with the square of the columns (4 runs x 1000 columns: 0.4 s, 90 MB; x 4000: 8 s, 1.2 GB).
+pub const MAX_ARRAY_COLUMNS: usize = 1000;
+/// Most runs read from an array file.
+pub const MAX_ARRAY_RUNS: usize = 8192;
+/// Most pairwise work runs^2 x columns (the distance distribution between runs): 2^32 byte
+/// comparisons, a few seconds (OA(4096, 255) is at the limit).
+pub const MAX_ARRAY_PAIR_WORK: u64 = 1 << 32;
+
 fn err(file: &str, line: usize, detail: impl Into<String>) -> DesignError {
     DesignError::Parse {
         file: file.to_string(),
         line,
         detail: detail.into(),
     }
+}
+
+/// Refuses an array too large for the pairwise work, before any level is parsed.
+fn check_size(file: &str, line: usize, columns: usize, runs: usize) -> Result<(), DesignError> {
+    if columns > MAX_ARRAY_COLUMNS {
+        return Err(err(
+            file,
+            line,
+            format!("{columns} columns: expected at most {MAX_ARRAY_COLUMNS}"),
+        ));
+    }
+    if runs > MAX_ARRAY_RUNS {
+        return Err(err(
+            file,
+            line,
+            format!("{runs} runs: expected at most {MAX_ARRAY_RUNS}"),
+        ));
+    }
+    let work = (runs as u64) * (runs as u64) * (columns as u64);
+    if work > MAX_ARRAY_PAIR_WORK {
+        return Err(err(
+            file,
+            line,
+            format!(
+                "{runs} runs x {columns} columns: runs^2 x columns = {work}, expected at most \
+                 {MAX_ARRAY_PAIR_WORK} (the pairwise distances between runs)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Parses CSV `text` (named `file` in messages); `declared` gives the level count of each column.
@@ -54,6 +93,7 @@ pub fn parse(text: &str, file: &str, declared: Option<&[u8]>) -> Result<ParsedAr
     let head = fields(first);
     let is_header = head.iter().all(|f| f.parse::<i64>().is_err());
     let width = head.len();
+    check_size(file, first_no, width, lines.len() - usize::from(is_header))?;
     let mut rows: Vec<Vec<i64>> = Vec::new();
     let mut row_lines = Vec::new();
     for &(no, l) in lines.iter().skip(usize::from(is_header)) {

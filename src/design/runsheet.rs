@@ -26,6 +26,37 @@ pub struct Options {
     pub seed: u64,
 }
 
+/// Most copies of the array a sheet holds (`--replicates`, `[design] replicates`).
+pub const MAX_REPLICATES: usize = 1000;
+/// Most rows of a sheet (runs x replicates): a million shots is far beyond any range.
+pub const MAX_SHEET_RUNS: usize = 1_000_000;
+
+impl Options {
+    /// Checks the replicate and block counts against the limits, before any row is built.
+    pub fn check_limits(&self, runs_per_replicate: usize) -> Result<(), DesignError> {
+        if self.replicates > MAX_REPLICATES {
+            return Err(DesignError::Spec(format!(
+                "{} replicates: expected at most {MAX_REPLICATES}",
+                self.replicates
+            )));
+        }
+        if self.blocks > self.replicates.max(1) * runs_per_replicate.max(1) {
+            return Err(DesignError::Spec(format!(
+                "{} blocks: expected at most one block per run",
+                self.blocks
+            )));
+        }
+        let rows = self.replicates.saturating_mul(runs_per_replicate);
+        if rows > MAX_SHEET_RUNS {
+            return Err(DesignError::Spec(format!(
+                "{} runs x {} replicates = {rows} rows: expected at most {MAX_SHEET_RUNS}",
+                runs_per_replicate, self.replicates
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// One run of the sheet.
 #[derive(Debug, Clone, Serialize, PartialEq, Eq)]
 pub struct Run {
@@ -98,6 +129,7 @@ impl RunSheet {
                 "replicates and blocks must be at least 1".into(),
             ));
         }
+        opt.check_limits(plan.array.runs())?;
         let block_col = if opt.blocks > 1 && opt.replicates % opt.blocks != 0 {
             let c = plan
                 .error_columns
@@ -167,6 +199,7 @@ impl RunSheet {
                 opt.replicates, opt.blocks
             )));
         }
+        opt.check_limits(design_runs.len())?;
         let mut runs = Vec::new();
         for rep in 0..opt.replicates {
             for (row, levels) in design_runs.iter().enumerate() {

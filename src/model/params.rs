@@ -241,6 +241,22 @@ pub const LI_CHEN_ELEMENT_RAMP_CALIBRES: f64 = 0.707;
 /// The shipped default parameter set (calibrated on Table 1), embedded at build time.
 const DEFAULT_PARAMS_TOML: &str = include_str!("../../params/default.toml");
 
+/// Largest factor on a stress term (`inertial_coefficient`, `spall_factor`,
+/// `spall_dynamic_factor`, `shank_static_factor`): ten times the Forrestal law's; 1e300 made the
+/// integrator's step collapse.
+pub const MAX_FORCE_FACTOR: f64 = 10.0;
+/// Largest depth or length in calibres (layer depths, ramps, clearances).
+pub const MAX_DEPTH_CALIBRES: f64 = 1000.0;
+/// Tightest integrator tolerance: below about 1e-10 the step falls under the rounding of t.
+pub const MIN_RTOL: f64 = 1e-10;
+/// Loosest integrator tolerance (10 % per step).
+pub const MAX_RTOL: f64 = 0.1;
+/// Finest critical-angle scan step, deg: at most 900 scan points over 0-90 deg (0.01 took 38 s)
+/// (`scan_step_deg = 1e-9` asked for 552 GB).
+pub const MIN_SCAN_STEP_DEG: f64 = 0.1;
+/// Finest bisection tolerance, deg (27 halvings of 90 deg; 1e-300 never ended).
+pub const MIN_TOL_DEG: f64 = 1e-6;
+
 /// Parameters that calibration may fit, with their bounds (lo, hi).
 pub const FITTABLE: &[(&str, f64, f64)] = &[
     ("spall_depth", 0.0, 40.0),
@@ -391,6 +407,7 @@ impl ModelParams {
                 )));
             }
         }
+        self.check_ranges()?;
         if self.spall_velocity_law == SpallVelocityLaw::Scab && self.spall_velocity_exponent != 0.0
         {
             return Err(ModelError::Domain(format!(
@@ -449,6 +466,109 @@ impl ModelParams {
                 "scan range [{}, {}] deg: expected 0 <= lo < hi < 90",
                 self.scan_lo_deg, self.scan_hi_deg
             )));
+        }
+        Ok(())
+    }
+
+    /// Checks every number against its range in [`RANGES`]-style limits (see `docs/limits.md`):
+    /// bounds far outside any physical set, so that a typo cannot ask for a 552 GB scan
+    /// (`scan_step_deg = 1e-9`), a bisection that never ends (`tol_deg = 1e-300`) or an
+    /// integrator whose step collapses (`rtol = 1e-300`, force factors of 1e300).
+    fn check_ranges(&self) -> Result<(), ModelError> {
+        let ranges = [
+            (
+                "inertial_coefficient",
+                self.inertial_coefficient,
+                0.0,
+                MAX_FORCE_FACTOR,
+            ),
+            ("spall_factor", self.spall_factor, 0.0, MAX_FORCE_FACTOR),
+            (
+                "spall_dynamic_factor",
+                self.spall_dynamic_factor,
+                0.0,
+                MAX_FORCE_FACTOR,
+            ),
+            (
+                "shank_static_factor",
+                self.shank_static_factor,
+                0.0,
+                MAX_FORCE_FACTOR,
+            ),
+            (
+                "surface_switch_calibres",
+                self.surface_switch_calibres,
+                0.0,
+                MAX_DEPTH_CALIBRES,
+            ),
+            (
+                "spall_depth_calibres",
+                self.spall_depth_calibres,
+                0.0,
+                MAX_DEPTH_CALIBRES,
+            ),
+            (
+                "spall_depth_max_calibres",
+                self.spall_depth_max_calibres,
+                0.0,
+                MAX_DEPTH_CALIBRES,
+            ),
+            (
+                "spall_smoothing_calibres",
+                self.spall_smoothing_calibres,
+                0.0,
+                MAX_DEPTH_CALIBRES,
+            ),
+            (
+                "tunnel_ramp_calibres",
+                self.tunnel_ramp_calibres,
+                0.0,
+                MAX_DEPTH_CALIBRES,
+            ),
+            (
+                "tunnel_clearance_calibres",
+                self.tunnel_clearance_calibres,
+                0.0,
+                MAX_DEPTH_CALIBRES,
+            ),
+            (
+                "ramp_depth_calibres",
+                self.ramp_depth_calibres.unwrap_or(1.0),
+                0.0,
+                MAX_DEPTH_CALIBRES,
+            ),
+            (
+                "decision_depth_calibres",
+                self.decision_depth_calibres.unwrap_or(1.0),
+                0.0,
+                MAX_DEPTH_CALIBRES,
+            ),
+            ("pulse_length_factor", self.pulse_length_factor, 0.0, 1000.0),
+            (
+                "spall_velocity_exponent",
+                self.spall_velocity_exponent,
+                -20.0,
+                20.0,
+            ),
+            (
+                "spall_reference_velocity_m_s",
+                self.spall_reference_velocity_m_s,
+                1.0,
+                5000.0,
+            ),
+            ("v_eps_m_s", self.v_eps_m_s, 0.0, 100.0),
+            ("v_stop_m_s", self.v_stop_m_s, 0.0, 1000.0),
+            ("rtol", self.rtol, MIN_RTOL, MAX_RTOL),
+            ("max_step_calibres", self.max_step_calibres, 1e-3, 100.0),
+            ("scan_step_deg", self.scan_step_deg, MIN_SCAN_STEP_DEG, 90.0),
+            ("tol_deg", self.tol_deg, MIN_TOL_DEG, 10.0),
+        ];
+        for (n, v, lo, hi) in ranges {
+            if !(v.is_finite() && lo <= v && v <= hi) {
+                return Err(ModelError::Domain(format!(
+                    "{n} = {v:?}: expected a finite value from {lo:?} to {hi:?}"
+                )));
+            }
         }
         Ok(())
     }

@@ -10,11 +10,20 @@ use super::ModelError;
 /// Yaw at impact above which a warning is given, deg (the model has no yaw-dependent data).
 pub const YAW_WARN_DEG: f64 = 3.0;
 
+/// Lowest impact velocity the model takes, m/s: below it the first step (a fraction of the
+/// calibre over the velocity) is no longer a finite time (1e-320 m/s gave an infinite step).
+pub const MIN_VELOCITY_M_S: f64 = 1.0;
+
 /// Rejects velocities and obliquities outside the model's domain.
 pub fn check_shot_domain(velocity_m_s: f64, obliquity_deg: f64) -> Result<(), ModelError> {
     if !(velocity_m_s.is_finite() && velocity_m_s > 0.0) {
         return Err(ModelError::Domain(format!(
             "velocity {velocity_m_s} m/s: expected a finite value > 0"
+        )));
+    }
+    if velocity_m_s < MIN_VELOCITY_M_S {
+        return Err(ModelError::Domain(format!(
+            "velocity {velocity_m_s:?} m/s: expected at least {MIN_VELOCITY_M_S} m/s"
         )));
     }
     if velocity_m_s > 5000.0 {

@@ -141,6 +141,10 @@ pub struct Fit {
     x_range: Option<(f64, f64)>,
 }
 
+/// Highest polynomial degree fitted: past about 10 a monomial basis is ill-conditioned even
+/// centred and scaled, and 2^64 - 1 asked for an 11.6 GB design matrix.
+pub const MAX_POLYNOMIAL_DEGREE: usize = 20;
+
 /// Fits a polynomial of `degree` in one predictor (f64 input).
 pub fn polynomial(x: &[f64], y: &[f64], degree: usize, intercept: bool) -> Result<Fit, StatsError> {
     let design = Design::Polynomial {
@@ -361,6 +365,11 @@ fn build(design: &Design, n: usize, intercept: bool) -> Result<Built, StatsError
         Design::Polynomial { name, x, degree } => {
             if *degree == 0 {
                 return Err(StatsError::invalid("polynomial degree must be at least 1"));
+            }
+            if *degree > MAX_POLYNOMIAL_DEGREE {
+                return Err(StatsError::invalid(format!(
+                    "polynomial degree {degree}: expected at most {MAX_POLYNOMIAL_DEGREE}"
+                )));
             }
             if x.len() != n {
                 return Err(StatsError::invalid(format!(

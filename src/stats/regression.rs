@@ -172,6 +172,13 @@ pub fn check(request: &RegressRequest) -> Result<(), RegressionError> {
     if request.degree == 0 {
         return bad("--degree must be at least 1".into());
     }
+    if request.degree > super::regress::MAX_POLYNOMIAL_DEGREE {
+        return bad(format!(
+            "--degree {}: expected at most {}",
+            request.degree,
+            super::regress::MAX_POLYNOMIAL_DEGREE
+        ));
+    }
     if request.x.len() > 1 && request.degree != 1 {
         return bad(
             "--degree applies to one predictor; with several --x the model is linear in each"

@@ -25,7 +25,10 @@ pub enum HadamardMethod {
 /// Picks the method for N: Sylvester, then Paley I, Paley II, doubling.
 pub fn method_for(n: usize) -> Option<HadamardMethod> {
     let pp = |q: usize| prime_power(q).is_some() && GaloisField::new(q).is_ok();
-    if n >= 2 && n.is_power_of_two() {
+    if n < 2 {
+        // Below 2 there is no array; also stops the doubling recursion at 0.
+        None
+    } else if n.is_power_of_two() {
         Some(HadamardMethod::Sylvester)
     } else if n % 4 != 0 {
         None
@@ -41,6 +44,10 @@ pub fn method_for(n: usize) -> Option<HadamardMethod> {
 }
 
 pub(crate) type Matrix = Vec<Vec<i8>>;
+
+/// Largest order N built (N x N matrix, checked in O(N^3)): 1024 runs, 1023 columns, well beyond
+/// any firing test, and under a second to build and check.
+pub const MAX_HADAMARD_RUNS: usize = 1024;
 
 /// The Jacobsthal matrix Q_ab = chi(b - a) of GF(q) (chi the quadratic character).
 pub(crate) fn jacobsthal(f: &GaloisField) -> Matrix {
@@ -73,6 +80,12 @@ fn unsupported(n: usize) -> DesignError {
 }
 
 fn hadamard_matrix(n: usize) -> Result<Matrix, DesignError> {
+    if n > MAX_HADAMARD_RUNS {
+        return Err(DesignError::Parameters {
+            construction: "hadamard".into(),
+            detail: format!("N = {n} runs: expected at most {MAX_HADAMARD_RUNS}"),
+        });
+    }
     let err = || unsupported(n);
     match method_for(n).ok_or_else(err)? {
         HadamardMethod::Sylvester => Ok((0..n)
@@ -229,6 +242,15 @@ impl Construction for PlackettBurman {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn orders_zero_one_and_huge_are_refused_not_overflowed() {
+        // Issue 16: N = 0 overflowed (n - 1) and recursed without end; 2^40 allocated 26 TB.
+        for n in [0usize, 1, 3, 1 << 40, usize::MAX] {
+            assert!(Hadamard { runs: n }.generate().is_err(), "N = {n}");
+            assert!(PlackettBurman { runs: n }.generate().is_err(), "N = {n}");
+        }
+    }
 
     #[test]
     fn every_multiple_of_four_up_to_100_but_92_is_reached() {
