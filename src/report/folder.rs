@@ -190,6 +190,7 @@ pub fn read_results_text(dir: &Path) -> Result<(Report, String), ReportError> {
         path: path.clone(),
         reason: format!("line {}, column {}: {e}", e.line(), e.column()),
     })?;
+    super::limits::check_numbers(&text, &path)?;
     if report.schema != SCHEMA {
         return Err(ReportError::Results {
             path,

@@ -9,6 +9,7 @@ mod csv;
 mod folder;
 mod html;
 mod json;
+pub mod limits;
 mod markdown;
 mod tables;
 mod types;

@@ -94,6 +94,20 @@ pub enum FactorialError {
         /// The text found.
         value: String,
     },
+    /// A number beyond [`MAX_MAGNITUDE`] (its squares and sums would overflow).
+    #[error("{path}: line {line}: column '{column}': '{value}' has a magnitude above {max:e}, the largest a number in a factorial file may have (sums of squares must stay finite)")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Physical line.
+        line: u64,
+        /// Column name.
+        column: String,
+        /// The text found.
+        value: String,
+        /// The limit, [`MAX_MAGNITUDE`].
+        max: f64,
+    },
     /// A label that is not one of the design's levels.
     #[error("{path}: line {line}: column '{column}': level '{level}' is not one of the design's levels ({expected})")]
     UnknownLevel {
@@ -292,6 +306,11 @@ pub fn from_table(table: &Table, request: &FactorialRequest) -> Result<Factorial
     })
 }
 
+/// Largest magnitude of a number in a factorial file (responses, predictors, weights): the
+/// squares of 1e100 and their sums over a million rows stay finite; responses near 1e300 gave
+/// blank ANOVA cells and a wrong grand mean.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
 /// True when the decimal's value is a finite double that does not underflow (0 is fine).
 fn finite(d: Decimal) -> bool {
     let v = d.to_f64();
@@ -328,6 +347,15 @@ pub fn parse_number(
             line,
             column: column.to_string(),
             value: s.to_string(),
+        });
+    }
+    if d.to_f64().abs() > MAX_MAGNITUDE {
+        return Err(FactorialError::TooLarge {
+            path,
+            line,
+            column: column.to_string(),
+            value: s.to_string(),
+            max: MAX_MAGNITUDE,
         });
     }
     Ok(d)
@@ -494,6 +522,20 @@ mod tests {
         assert_eq!(f.y, vec![0.0, 1e-4]);
         assert_eq!(f.y_raw(), vec![12.004, 12.0041]);
         assert_eq!(f.lines, vec![2, 3]);
+    }
+
+    #[test]
+    fn numbers_near_1e300_are_refused_with_line_and_column() {
+        // Issue 16: responses near 1e300 gave blank ANOVA cells and a grand mean of -5e283.
+        for bad in ["1e300", "-1.5e101"] {
+            let t = table(&format!("a,y\n1,1\n2,{bad}\n"));
+            let e = from_table(&t, &request(&["y"], &["a"])).unwrap_err();
+            let m = e.to_string();
+            assert!(matches!(e, FactorialError::TooLarge { line: 3, .. }), "{m}");
+            assert!(m.contains("'y'") && m.contains(bad), "{m}");
+        }
+        let t = table("a,y\n1,1\n2,1e100\n");
+        assert!(from_table(&t, &request(&["y"], &["a"])).is_ok());
     }
 
     #[test]

@@ -5,6 +5,14 @@ use super::spec::{ModelRole, ResponseSource};
 use super::{Study, StudyError};
 use crate::design::{assign, catalogue};
 
+/// Most levels a factor may list (a full factorial holds at most
+/// [`MAX_FULL_FACTORIAL_RUNS`] runs, so more could never be run); 20 000 levels took minutes in
+/// the duplicate check.
+pub const MAX_FACTOR_LEVELS: usize = 10_000;
+/// Most runs of a study's full factorial, checked on the product of the level counts before any
+/// run is built.
+pub const MAX_FULL_FACTORIAL_RUNS: usize = 10_000;
+
 /// A factor after checking.
 #[derive(Debug, Clone)]
 pub struct ResolvedFactor {
@@ -81,11 +89,20 @@ fn factors(study: &Study) -> Result<Vec<ResolvedFactor>, StudyError> {
                 ),
             ));
         }
-        for (i, l) in levels.iter().enumerate() {
-            if levels[..i]
-                .iter()
-                .any(|m| crate::data::join::level_key(m) == crate::data::join::level_key(l))
-            {
+        if levels.len() > MAX_FACTOR_LEVELS {
+            return Err(study.invalid(
+                "factor.levels",
+                &needle,
+                format!(
+                    "factor '{}' has {} levels; expected at most {MAX_FACTOR_LEVELS}",
+                    f.name,
+                    levels.len()
+                ),
+            ));
+        }
+        let mut seen = std::collections::HashSet::new();
+        for l in &levels {
+            if !seen.insert(crate::data::join::level_key(l)) {
                 return Err(study.invalid(
                     "factor.levels",
                     &needle,
@@ -176,10 +193,15 @@ pub fn plan(study: &Study) -> Result<Plan, StudyError> {
     let level_counts: Vec<usize> = factors.iter().map(|f| f.levels.len()).collect();
     let mut warnings = Vec::new();
     let (array, chosen, columns, error_columns, runs) = if array_key.eq_ignore_ascii_case("full") {
+        // The run count is checked before any run is built (it is the product of the counts).
+        let count = level_counts
+            .iter()
+            .try_fold(1usize, |acc, &n| acc.checked_mul(n))
+            .filter(|&n| n <= MAX_FULL_FACTORIAL_RUNS);
+        let Some(_) = count else {
+            return Err(study.invalid("design.array", &needle, format!("a full factorial of these factors ({}) has more than {MAX_FULL_FACTORIAL_RUNS} runs (use \"auto\" for an orthogonal array)", level_counts.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(" x "))));
+        };
         let runs = full_factorial(&level_counts);
-        if runs.len() > 10_000 {
-            return Err(study.invalid("design.array", &needle, format!("a full factorial of these factors has {} runs; expected at most 10000 (use \"auto\" for an orthogonal array)", runs.len())));
-        }
         let name = format!(
             "full factorial {}",
             level_counts
