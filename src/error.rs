@@ -37,8 +37,25 @@ impl Classify for IoError {
     fn kind(&self) -> ErrorKind {
         match self {
             IoError::WouldOverwriteInput(_) => Input,
-            IoError::Write { .. } => Internal,
+            IoError::Write { source, .. } => io_kind(source),
         }
+    }
+}
+
+/// An operating-system error on an output path the user named: a folder where a file was asked
+/// for, a missing parent folder, no permission or a read-only file system are the user's to fix
+/// (exit 2); anything else (disk full, an I/O failure) is internal.
+fn io_kind(e: &std::io::Error) -> ErrorKind {
+    use std::io::ErrorKind as K;
+    match e.kind() {
+        K::IsADirectory
+        | K::NotADirectory
+        | K::NotFound
+        | K::PermissionDenied
+        | K::ReadOnlyFilesystem
+        | K::InvalidFilename
+        | K::AlreadyExists => Input,
+        _ => Internal,
     }
 }
 
@@ -127,6 +144,7 @@ impl Classify for StudyError {
             StudyError::ModelStage(e) | StudyError::ModelAt { source: e, .. } => e.kind(),
             StudyError::Statistics(e) => e.kind(),
             StudyError::Factorial(e) => e.kind(),
+            StudyError::At { source, .. } => source.kind(),
             StudyError::Read { .. }
             | StudyError::Parse { .. }
             | StudyError::Invalid { .. }
@@ -168,5 +186,19 @@ mod tests {
             PlanError::Model(ModelError::Internal("x".into())).kind(),
             Internal
         );
+    }
+
+    #[test]
+    fn an_output_path_that_is_a_folder_is_input_a_full_disk_internal() {
+        use std::io::{Error, ErrorKind as K};
+        let w = |k: K| IoError::Write {
+            path: PathBuf::from("out"),
+            source: Error::from(k),
+        };
+        assert_eq!(w(K::IsADirectory).kind(), Input);
+        assert_eq!(w(K::NotFound).kind(), Input);
+        assert_eq!(w(K::PermissionDenied).kind(), Input);
+        assert_eq!(w(K::StorageFull).kind(), Internal);
+        assert_eq!(w(K::Other).kind(), Internal);
     }
 }

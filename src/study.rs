@@ -111,6 +111,19 @@ pub enum StudyError {
     /// Drawing the report failed.
     #[error(transparent)]
     Report(#[from] report::ReportError),
+    /// An error of a later stage (model, data, statistics, figures), tied to the study file and
+    /// the key whose work raised it; its kind is that of the stage's error.
+    #[error("{}: {}key `{key}`: {source}", path.display(), line.map(|l| format!("line {l}: ")).unwrap_or_default())]
+    At {
+        /// The study file.
+        path: PathBuf,
+        /// The line of the key, when the file has it.
+        line: Option<usize>,
+        /// The study key (`response`, `analysis.regression`, `outputs.trajectories`, ...).
+        key: String,
+        /// The stage's error.
+        source: Box<StudyError>,
+    },
 }
 
 impl StudyError {
@@ -118,6 +131,23 @@ impl StudyError {
     pub fn model_at(context: impl Into<String>) -> impl FnOnce(crate::model::ModelError) -> Self {
         let context = context.into();
         move |source| StudyError::ModelAt { context, source }
+    }
+
+    /// Ties a stage's error to the study file and `key` (its line found from `needle`); errors
+    /// that already name the study file pass unchanged.
+    pub(crate) fn at_key(self, study: &Study, key: &str, needle: &str) -> StudyError {
+        match self {
+            StudyError::Read { .. }
+            | StudyError::Parse { .. }
+            | StudyError::Invalid { .. }
+            | StudyError::At { .. } => self,
+            other => StudyError::At {
+                path: study.origin.clone(),
+                line: spec::line_of(&study.text, needle),
+                key: key.to_string(),
+                source: Box::new(other),
+            },
+        }
     }
 
     /// Whether the error is the user's input (exit 2) rather than an internal failure, by its
@@ -292,18 +322,24 @@ pub fn run(study: &Study, options: &RunOptions) -> Result<Report, StudyError> {
         .num_threads(jobs)
         .build()
         .map_err(|e| StudyError::Model(format!("cannot start {jobs} worker threads: {e}")))?;
-    let plan = resolve::plan(study)?;
+    check::check_limits(study)?;
+    let plan = resolve::plan(study).map_err(|e| e.at_key(study, "design", "[design]"))?;
     let mut warnings = plan.warnings.clone();
-    let obs = pool.install(|| responses::collect(study, &plan, options.quiet))?;
+    let obs = pool
+        .install(|| responses::collect(study, &plan, options.quiet))
+        .map_err(|e| e.at_key(study, "response", "[response]"))?;
     warnings.extend(obs.warnings.iter().cloned());
-    let mut rep = analysis::analyse(study, &plan, &obs)?;
+    let mut rep = analysis::analyse(study, &plan, &obs)
+        .map_err(|e| e.at_key(study, "analysis", "[analysis]"))?;
     rep.warnings.splice(0..0, warnings);
     if let Some(c) = &study.spec.check {
-        let (pc, w) = check::check(study, &plan, &obs, c)?;
+        let (pc, w) =
+            check::check(study, &plan, &obs, c).map_err(|e| e.at_key(study, "check", "[check]"))?;
         rep.paper_check = Some(pc);
         rep.warnings.extend(w);
     }
-    pool.install(|| extras::add(study, &mut rep, options.quiet))?;
+    pool.install(|| extras::add(study, &mut rep, options.quiet))
+        .map_err(|e| e.at_key(study, "outputs", "[outputs"))?;
     rep.schema = report::SCHEMA.to_string();
     rep.run = report::RunInfo {
         study: study.name.clone(),

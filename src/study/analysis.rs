@@ -201,7 +201,8 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
         rep_sn(study, plan, obs, kind, &mut rep)?;
     }
     if let Some(g) = &spec.regression {
-        regression(study, plan, &y, &labels, g, obs, &mut rep)?;
+        regression(study, plan, &y, &labels, g, obs, &mut rep)
+            .map_err(|e| e.at_key(study, "analysis.regression", "[analysis.regression]"))?;
     }
     let pooled_significant = tables
         .pooled

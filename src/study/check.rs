@@ -1,6 +1,7 @@
 //! The check of published figures against the data (the "paper check"): printed level sums
 //! audited by the stats engine at their printed precision, a published polynomial beside the
-//! refit of the data it claims to fit, and two published series compared at equal x.
+//! refit of the data it claims to fit, and two published series compared at equal x; and the
+//! limits on a study's own numbers ([`check_limits`]), checked before any work.
 
 use super::analysis::{factor_columns, flatten, goal};
 use super::resolve::Plan;
@@ -10,6 +11,126 @@ use super::{Study, StudyError};
 use crate::data::join::level_key;
 use crate::report::{self, fmt_num, LevelSumCheck, PaperCheck, PolynomialCheck, SeriesComparison};
 use crate::stats::{audit, range, regress};
+
+/// Most x values a study's regression predicts at (`analysis.regression.predict`).
+pub const MAX_PREDICT_POINTS: usize = 1000;
+/// Most trajectories (`outputs.trajectories.obliquity_deg`) or curve velocities
+/// (`outputs.critical_curves.velocities_m_s`) a study draws: each is a model run or search.
+pub const MAX_FIGURE_RUNS: usize = 200;
+
+/// Checks the study's numbers against their limits before any stage runs, each error naming
+/// the study file, line and key: `predict = [nan]` and `obliquity_deg = []` failed inside the
+/// statistics and plotting stages (exit 1) before.
+pub(crate) fn check_limits(study: &Study) -> Result<(), StudyError> {
+    let spec = &study.spec;
+    let a = &spec.analysis;
+    if !(a.level.is_finite() && a.level > 0.0 && a.level < 1.0) {
+        let msg = format!("{:?}: expected a confidence level between 0 and 1", a.level);
+        return Err(study.invalid("analysis.level", "level", msg));
+    }
+    if let Some(g) = &a.regression {
+        let key = "analysis.regression";
+        if !(1..=regress::MAX_POLYNOMIAL_DEGREE).contains(&g.degree) {
+            let msg = format!(
+                "degree {}: expected 1 to {}",
+                g.degree,
+                regress::MAX_POLYNOMIAL_DEGREE
+            );
+            return Err(study.invalid(&format!("{key}.degree"), "degree", msg));
+        }
+        finite_list(
+            study,
+            &format!("{key}.predict"),
+            "predict",
+            &g.predict,
+            0,
+            MAX_PREDICT_POINTS,
+        )?;
+    }
+    let domain = |key: &str, needle: &str, v: f64, obl: f64| {
+        crate::model::validity::check_shot_domain(v, obl)
+            .map_err(|e| study.invalid(key, &format!("{needle} ="), e.to_string()))
+    };
+    if let Some(v) = spec.model.velocity_m_s {
+        domain("model.velocity_m_s", "velocity_m_s", v, 0.0)?;
+    }
+    if let Some(d) = spec
+        .model
+        .diameter_mm
+        .filter(|d| !(d.is_finite() && *d > 0.0 && *d <= 1000.0))
+    {
+        let msg = format!("{d:?} mm: expected a finite diameter above 0 and at most 1000 mm");
+        return Err(study.invalid("model.diameter_mm", "diameter_mm", msg));
+    }
+    if let Some(t) = &spec.outputs.trajectories {
+        let key = "outputs.trajectories.obliquity_deg";
+        finite_list(
+            study,
+            key,
+            "obliquity_deg",
+            &t.obliquity_deg,
+            1,
+            MAX_FIGURE_RUNS,
+        )?;
+        domain(
+            "outputs.trajectories.velocity_m_s",
+            "velocity_m_s",
+            t.velocity_m_s,
+            0.0,
+        )?;
+        for &o in &t.obliquity_deg {
+            domain(key, "obliquity_deg", t.velocity_m_s, o)?;
+        }
+    }
+    if let Some(c) = &spec.outputs.critical_curves {
+        let key = "outputs.critical_curves.velocities_m_s";
+        finite_list(
+            study,
+            key,
+            "velocities_m_s",
+            &c.velocities_m_s,
+            1,
+            MAX_FIGURE_RUNS,
+        )?;
+        for &v in &c.velocities_m_s {
+            domain(key, "velocities_m_s", v, 0.0)?;
+        }
+    }
+    if let Some(p) = spec.check.as_ref().and_then(|c| c.polynomial.as_ref()) {
+        let n = regress::MAX_POLYNOMIAL_DEGREE + 1;
+        finite_list(
+            study,
+            "check.polynomial.published",
+            "published",
+            &p.published,
+            1,
+            n,
+        )?;
+    }
+    Ok(())
+}
+
+/// A list of numbers: `min..=max` of them, each finite and of magnitude at most 1e100.
+fn finite_list(
+    study: &Study,
+    key: &str,
+    needle: &str,
+    xs: &[f64],
+    min: usize,
+    max: usize,
+) -> Result<(), StudyError> {
+    let needle = format!("{needle} =");
+    if xs.len() < min || xs.len() > max {
+        let msg = format!("{} values: expected {min} to {max}", xs.len());
+        return Err(study.invalid(key, &needle, msg));
+    }
+    let limit = crate::stats::factorial::MAX_MAGNITUDE;
+    if let Some(x) = xs.iter().find(|x| !(x.is_finite() && x.abs() <= limit)) {
+        let msg = format!("{x:?}: expected a finite number of magnitude at most {limit:e}");
+        return Err(study.invalid(key, &needle, msg));
+    }
+    Ok(())
+}
 
 /// Reads (x, y) pairs of a series from its data file, filtered, sorted by x.
 pub(crate) fn read_series(study: &Study, s: &SeriesSpec) -> Result<Vec<(f64, f64)>, StudyError> {
