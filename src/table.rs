@@ -415,12 +415,20 @@ pub fn read_parquet(path: &Path) -> Result<Table, TableError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let frame = ParquetReader::new(file)
-        .finish()
-        .map_err(|e| TableError::Polars {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+    // A corrupt file can trip an assertion inside polars (found by tests/fuzz_readers.rs): the
+    // panic stops here, at the reader's boundary, as an error naming the file.
+    let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        ParquetReader::new(file).finish()
+    }))
+    .unwrap_or_else(|_| {
+        Err(PolarsError::ComputeError(
+            "corrupt Parquet file (the reader panicked)".into(),
+        ))
+    });
+    let frame = read.map_err(|e| TableError::Polars {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
     if frame.height() == 0 {
         return Err(TableError::NoRows {
             path: path.to_path_buf(),
