@@ -470,7 +470,7 @@ mod found {
         let at = json
             .find("\"std_error\": 1")
             .expect("a numeric standard error");
-        let end = at + json[at..].find(|c: char| c == ',' || c == '\n').unwrap();
+        let end = at + json[at..].find([',', '\n']).unwrap();
         let bad = format!("{}\"std_error\": -1e308{}", &json[..at], &json[end..]);
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("results.json"), &bad).unwrap();
