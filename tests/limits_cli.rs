@@ -126,6 +126,56 @@ fn absurd_flags_are_refused_naming_the_flag() {
 }
 
 #[test]
+fn absurd_design_plan_and_sweep_counts_are_refused_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let huge = "18446744073709551615";
+    for args in [
+        vec![
+            "design",
+            "fractional",
+            "--factors",
+            "7",
+            "--runs",
+            "16",
+            "--center",
+            huge,
+        ],
+        vec!["design", "ccd", "--factors", "3", "--center", huge],
+        vec!["design", "bbd", "--factors", "3", "--center", huge],
+    ] {
+        refused(&args, &["--center", "at most 1000"]);
+    }
+    refused(
+        &["design", "dsd", "--factors", huge],
+        &["factors", "expected 2 to 255"],
+    );
+    refused(
+        &[
+            "design", "power", "--runs", huge, "--levels", "2", "--effect", "3", "--sd", "2",
+        ],
+        &["runs", "at most"],
+    );
+    refused(
+        &["plan", "compare", "--series", huge],
+        &["--series", "100000"],
+    );
+    let sweep = root().join("designs/sweeps/example.toml");
+    let sl = dir.path().join("slurm");
+    refused(
+        &[
+            "sweep",
+            "slurm",
+            s(&sweep),
+            "--tasks",
+            huge,
+            "--out",
+            s(&sl),
+        ],
+        &["--tasks", "at most"],
+    );
+}
+
+#[test]
 fn a_parameter_file_out_of_range_names_file_line_and_key() {
     let dir = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string(root().join("params/default.toml")).unwrap();

@@ -684,7 +684,17 @@ fn print_compare_preamble(a: &CompareArgs, opt: &CompareOptions, doc: &Value, re
     }
 }
 
+/// Most simulated series per method and start (`plan compare --series`): 2^64 - 1 asked for
+/// gigabytes before the first series.
+pub const MAX_COMPARE_SERIES: usize = 100_000;
+
 fn run_compare(a: CompareArgs) -> CmdResult {
+    if !(1..=MAX_COMPARE_SERIES).contains(&a.series) {
+        return Err(CliError::input(format!(
+            "--series {}: expected 1 to {MAX_COMPARE_SERIES}",
+            a.series
+        )));
+    }
     let (texts, condition_set) = condition_texts(&a)?;
     let parsed: Vec<Condition> = texts
         .iter()

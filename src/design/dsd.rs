@@ -64,7 +64,7 @@ pub fn dsd(k: usize) -> Result<Vec<Vec<i8>>, DesignError> {
         construction: "definitive screening design".into(),
         detail: format!("{k} factors: expected 2 to {}", MAX_FACTORS - 1),
     };
-    if k < 2 {
+    if !(2..MAX_FACTORS).contains(&k) {
         return Err(err());
     }
     let m = order_for(k).ok_or_else(err)?;

@@ -563,6 +563,7 @@ pub struct FractionalDesign {
 
 /// Builds the minimum-aberration fraction and everything `design fractional` prints.
 pub fn design(req: &FractionalRequest) -> Result<FractionalDesign, DesignError> {
+    super::rsm::check_center("fractional factorial", req.center)?;
     let f = minimum_aberration(req.factors, req.runs)?;
     let res = f.resolution();
     if let Some(want) = req.resolution {

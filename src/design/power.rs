@@ -72,6 +72,10 @@ fn noncentral_f_cdf(f: f64, d1: f64, d2: f64, lambda: f64) -> f64 {
     total.min(1.0)
 }
 
+/// Most runs the power is computed for (the noncentral F sum grows with the degrees of freedom;
+/// 2^64 - 1 runs never finished).
+pub const MAX_POWER_RUNS: usize = 1_000_000;
+
 /// The power of the test (see the module header).
 pub fn power(input: &PowerInput) -> Result<f64, PowerError> {
     let PowerInput {
@@ -82,6 +86,11 @@ pub fn power(input: &PowerInput) -> Result<f64, PowerError> {
         alpha,
         error_df,
     } = *input;
+    if runs > MAX_POWER_RUNS {
+        return Err(PowerError::Domain(format!(
+            "{runs} runs: expected at most {MAX_POWER_RUNS}"
+        )));
+    }
     if levels < 2 || runs < levels {
         return Err(PowerError::Domain(format!(
             "{levels} levels in {runs} runs: expected at least 2 levels and a run per level"

@@ -83,8 +83,23 @@ fn factorial_part(k: usize) -> Result<Vec<Vec<f64>>, DesignError> {
         .collect())
 }
 
+/// Most centre runs a design takes (`--center`): 2^64 - 1 overflowed the run count.
+pub const MAX_CENTER_RUNS: usize = 1000;
+
+/// Refuses more than [`MAX_CENTER_RUNS`] centre runs.
+pub fn check_center(construction: &str, center: usize) -> Result<(), DesignError> {
+    if center > MAX_CENTER_RUNS {
+        return Err(DesignError::Parameters {
+            construction: construction.into(),
+            detail: format!("--center {center}: expected at most {MAX_CENTER_RUNS}"),
+        });
+    }
+    Ok(())
+}
+
 /// A central composite design of `k` factors (2..=7) with `center` centre runs.
 pub fn ccd(k: usize, alpha: Alpha, center: usize) -> Result<SurfaceDesign, DesignError> {
+    check_center("central composite design", center)?;
     if !(2..=7).contains(&k) {
         return Err(DesignError::Parameters {
             construction: "central composite design".into(),
@@ -165,6 +180,7 @@ fn bbd_blocks(k: usize) -> Option<Vec<Vec<usize>>> {
 
 /// A Box-Behnken design of `k` factors (3..=7) with `center` centre runs.
 pub fn bbd(k: usize, center: usize) -> Result<SurfaceDesign, DesignError> {
+    check_center("Box-Behnken design", center)?;
     let blocks = bbd_blocks(k).ok_or_else(|| DesignError::Parameters {
         construction: "Box-Behnken design".into(),
         detail: format!("{k} factors: expected 3 to 7"),

@@ -470,7 +470,7 @@ impl ModelParams {
         Ok(())
     }
 
-    /// Checks every number against its range in [`RANGES`]-style limits (see `docs/limits.md`):
+    /// Checks every number against its range (the table in `docs/limits.md`):
     /// bounds far outside any physical set, so that a typo cannot ask for a 552 GB scan
     /// (`scan_step_deg = 1e-9`), a bisection that never ends (`tol_deg = 1e-300`) or an
     /// integrator whose step collapses (`rtol = 1e-300`, force factors of 1e300).

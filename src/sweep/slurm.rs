@@ -76,8 +76,25 @@ fn text(p: &Path) -> Result<String, SweepError> {
     Ok(s)
 }
 
+/// Most array tasks (`--tasks`): one script line each; 2^64 - 1 never finished.
+pub const MAX_TASKS: u64 = 100_000;
+/// Most CPUs per task (`--cpus-per-task`).
+pub const MAX_CPUS_PER_TASK: u32 = 1024;
+
 /// Builds the scripts for `sweep` (loaded from `opt.spec` with `opt.samples`).
 pub fn scripts(sweep: &Sweep, opt: &SlurmOptions) -> Result<SlurmScripts, SweepError> {
+    if opt.tasks > MAX_TASKS {
+        return Err(SweepError::Usage(format!(
+            "--tasks {}: expected at most {MAX_TASKS}",
+            opt.tasks
+        )));
+    }
+    if opt.cpus_per_task > MAX_CPUS_PER_TASK {
+        return Err(SweepError::Usage(format!(
+            "--cpus-per-task {}: expected at most {MAX_CPUS_PER_TASK}",
+            opt.cpus_per_task
+        )));
+    }
     if opt.tasks == 0 {
         return Err(SweepError::Usage(
             "--tasks 0: expected at least one task".into(),
