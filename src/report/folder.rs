@@ -481,6 +481,7 @@ pub fn read_results_text(dir: &Path) -> Result<(Report, String), ReportError> {
     let text = fs::read_to_string(&path).map_err(|e| err(format!("cannot read: {e}")))?;
     let report: Report = serde_json::from_str(&text)
         .map_err(|e| err(format!("line {}, column {}: {e}", e.line(), e.column())))?;
+    super::limits::check_numbers(&text, &path)?;
     if report.schema != SCHEMA {
         return Err(err(format!(
             "schema is {:?}, expected {SCHEMA:?}",
