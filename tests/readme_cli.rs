@@ -112,3 +112,29 @@ fn continuation_lines_are_joined_and_other_blocks_ignored() {
         ]
     );
 }
+
+#[test]
+fn shipped_files_name_no_folder_of_the_machine_they_were_written_on() {
+    // The data files cite the paper (authors, journal, DOI, table), not a local copy of it.
+    let mut offenders = Vec::new();
+    for dir in ["datasets", "designs", "params", "docs"] {
+        let Ok(entries) = std::fs::read_dir(repo(dir)) else {
+            continue;
+        };
+        for e in entries {
+            let p = e.unwrap().path();
+            if let Ok(text) = std::fs::read_to_string(&p) {
+                for bad in ["/work/", "/root/", "/home/", "/tmp/"] {
+                    if text.contains(bad) {
+                        offenders.push(format!("{} names {bad}", p.display()));
+                    }
+                }
+            }
+        }
+    }
+    let readme = std::fs::read_to_string(repo("README.md")).unwrap();
+    if readme.contains("/work/") {
+        offenders.push("README.md names /work/".into());
+    }
+    assert!(offenders.is_empty(), "{offenders:?}");
+}
