@@ -168,8 +168,8 @@ pub fn run_data(
     // (the data checks' rule), with one warning per id naming its lines.
     let mut lines_of_id: BTreeMap<&str, Vec<u64>> = BTreeMap::new();
     if let Some(ids) = &shot_id {
-        for row in 0..table.height() {
-            if let Some(id) = ids[row].as_deref().map(str::trim).filter(|s| !s.is_empty()) {
+        for (row, cell) in ids.iter().enumerate() {
+            if let Some(id) = cell.as_deref().map(str::trim).filter(|s| !s.is_empty()) {
                 lines_of_id.entry(id).or_default().push(table.line(row));
             }
         }
