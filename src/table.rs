@@ -9,6 +9,7 @@
 
 use polars::prelude::*;
 use std::io::Cursor;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -115,6 +116,25 @@ pub enum TableError {
         /// The file.
         path: PathBuf,
     },
+    /// A Parquet file that cannot be read (corrupt, truncated, not Parquet, or one that made
+    /// polars fail).
+    #[error("{path}: not a readable Parquet file: {message}")]
+    Parquet {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong, in polars' words.
+        message: String,
+    },
+    /// A Parquet column of a type ricochet does not read (list, struct, binary, ...).
+    #[error("{path}: column '{column}' is of Parquet type {dtype}, which ricochet does not read (expected numbers, text, booleans, dates or times)")]
+    UnsupportedColumn {
+        /// The file.
+        path: PathBuf,
+        /// The column.
+        column: String,
+        /// Its type, in words.
+        dtype: String,
+    },
     /// polars rejected the file.
     #[error("{path}: {message}")]
     Polars {
@@ -143,6 +163,8 @@ pub struct Table {
     /// The file's bytes and where each record starts, kept by a typed read so that a cell polars
     /// could not parse as a number can be shown as written.
     raw: Option<RawRecords>,
+    /// Notes on how columns were read (a Parquet DECIMAL column converted to doubles).
+    notes: Vec<String>,
 }
 
 /// A file's bytes: mapped from the page cache for a file on disk, owned for text in memory.
@@ -259,7 +281,7 @@ struct Layout {
     cleaned: Option<Vec<u8>>,
     /// Otherwise, where polars starts reading the original bytes (the header line).
     data_start: usize,
-    /// Byte offset of each record in the original bytes.
+    /// Byte offset of each record in the original bytes (only when a column is numeric).
     record_starts: Vec<usize>,
 }
 
@@ -295,17 +317,7 @@ pub fn read_table_columns(
     keep: &dyn Fn(&str) -> bool,
 ) -> Result<Table, TableError> {
     match path.extension().and_then(|e| e.to_str()) {
-        Some("parquet") | Some("pq") => {
-            let mut t = read_parquet(path)?;
-            let names: Vec<String> = t.column_names().into_iter().filter(|c| keep(c)).collect();
-            if !names.is_empty() {
-                t.frame = t.frame.select(names).map_err(|e| TableError::Polars {
-                    path: path.to_path_buf(),
-                    message: e.to_string(),
-                })?;
-            }
-            Ok(t)
-        }
+        Some("parquet") | Some("pq") => read_parquet_columns(path, keep),
         _ => {
             let bytes = file_bytes(path)?;
             read_csv_bytes_typed(path, bytes, options, keep, &|_| false)
@@ -339,8 +351,20 @@ fn read_csv_bytes_typed(
     keep: &dyn Fn(&str) -> bool,
     numeric: &dyn Fn(&str) -> bool,
 ) -> Result<Table, TableError> {
+    read_csv_bytes_at(path, bytes, options, keep, numeric, 1)
+}
+
+/// [`read_csv_bytes_typed`] of text whose first line is line `first_line` of the file.
+fn read_csv_bytes_at(
+    path: &Path,
+    bytes: FileBytes,
+    options: CsvOptions,
+    keep: &dyn Fn(&str) -> bool,
+    numeric: &dyn Fn(&str) -> bool,
+    first_line: u64,
+) -> Result<Table, TableError> {
     let bytes = with_lf_line_ends(bytes);
-    let layout = scan(path, bytes.as_ref())?;
+    let layout = scan(path, bytes.as_ref(), first_line, numeric)?;
     if layout.record_lines.is_empty() {
         return Err(TableError::NoRows {
             path: path.to_path_buf(),
@@ -406,44 +430,411 @@ fn read_csv_bytes_typed(
         lines: layout.record_lines,
         file_columns: layout.columns,
         raw,
+        notes: Vec::new(),
     })
 }
 
 /// Reads a Parquet file; the "line" of row i is i + 2, as if it were a CSV with a header.
 pub fn read_parquet(path: &Path) -> Result<Table, TableError> {
+    read_parquet_columns(path, &|_| true)
+}
+
+/// Reads the columns of a Parquet file that `keep` accepts (every column when it accepts none).
+///
+/// Every kept column's type is checked before any data is decoded: numbers, text, booleans,
+/// dates and times are read; a DECIMAL column is converted to doubles (with a note in
+/// [`Table::notes`]); any other type (list, struct, map, binary, dictionary, ...) is refused
+/// naming the column. A file polars cannot read, or one that makes it panic, is
+/// [`TableError::Parquet`]: no panic of the dependency reaches the caller.
+pub fn read_parquet_columns(path: &Path, keep: &dyn Fn(&str) -> bool) -> Result<Table, TableError> {
+    read_parquet_slice(path, keep, None)
+}
+
+/// Like [`read_parquet_columns`], rows `offset .. offset + len` only (their lines as in the
+/// whole file); a slice beyond the end gives a table of the rows that exist.
+pub fn read_parquet_slice(
+    path: &Path,
+    keep: &dyn Fn(&str) -> bool,
+    slice: Option<(usize, usize)>,
+) -> Result<Table, TableError> {
     let file = std::fs::File::open(path).map_err(|source| TableError::Open {
         path: path.to_path_buf(),
         source,
     })?;
-    let frame = ParquetReader::new(file)
-        .finish()
-        .map_err(|e| TableError::Polars {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    if frame.height() == 0 {
+    let (frame, file_columns, notes) =
+        without_panics(path, || parquet_frame(path, file, keep, slice))??;
+    if frame.height() == 0 && slice.is_none_or(|(offset, _)| offset == 0) {
         return Err(TableError::NoRows {
             path: path.to_path_buf(),
             header_line: 1,
         });
     }
-    let lines = (0..frame.height() as u64).map(|i| i + 2).collect();
-    let file_columns = frame
-        .get_column_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let first = slice.map_or(0, |(offset, _)| offset as u64);
+    let lines = (0..frame.height() as u64).map(|i| first + i + 2).collect();
     Ok(Table {
         path: path.to_path_buf(),
         frame,
         lines,
         file_columns,
         raw: None,
+        notes,
     })
 }
 
+/// The number of rows of a Parquet file, from its metadata.
+pub fn parquet_rows(path: &Path) -> Result<usize, TableError> {
+    let file = std::fs::File::open(path).map_err(|source| TableError::Open {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    without_panics(path, || {
+        ParquetReader::new(file)
+            .num_rows()
+            .map_err(|e| parquet_error(path, e))
+    })?
+}
+
+/// How a Parquet column of type `dtype` is read: `Ok(true)` converted from DECIMAL to doubles,
+/// `Ok(false)` as it is, `Err(name)` refused (the type in words).
+fn parquet_reading(dtype: &ArrowDataType) -> Result<bool, String> {
+    use ArrowDataType as A;
+    match dtype {
+        A::Null
+        | A::Boolean
+        | A::Int8
+        | A::Int16
+        | A::Int32
+        | A::Int64
+        | A::UInt8
+        | A::UInt16
+        | A::UInt32
+        | A::UInt64
+        | A::Float32
+        | A::Float64
+        | A::Utf8
+        | A::LargeUtf8
+        | A::Utf8View
+        | A::Date32
+        | A::Date64
+        | A::Time32(_)
+        | A::Time64(_)
+        | A::Timestamp(..)
+        | A::Duration(_) => Ok(false),
+        A::Decimal(..) | A::Decimal32(..) | A::Decimal64(..) | A::Decimal256(..) => Ok(true),
+        A::List(_) | A::LargeList(_) | A::FixedSizeList(..) => Err("LIST".into()),
+        A::Struct(_) => Err("STRUCT".into()),
+        A::Map(..) => Err("MAP".into()),
+        A::Binary | A::LargeBinary | A::BinaryView | A::FixedSizeBinary(_) => {
+            Err("BINARY (raw bytes, not text)".into())
+        }
+        A::Dictionary(..) => Err("DICTIONARY (categorical; store it as plain text)".into()),
+        A::Interval(_) => Err("INTERVAL".into()),
+        other => Err(format!("{other:?}")),
+    }
+}
+
+/// The frame of a Parquet file's kept columns (DECIMAL cast to Float64), the file's column
+/// names and the notes on conversions.
+fn parquet_frame(
+    path: &Path,
+    file: std::fs::File,
+    keep: &dyn Fn(&str) -> bool,
+    slice: Option<(usize, usize)>,
+) -> Result<(DataFrame, Vec<String>, Vec<String>), TableError> {
+    let mut reader = ParquetReader::new(file);
+    let schema = reader.schema().map_err(|e| parquet_error(path, e))?;
+    let file_columns: Vec<String> = schema.iter_names().map(|n| n.to_string()).collect();
+    let mut wanted: Vec<String> = file_columns.iter().filter(|c| keep(c)).cloned().collect();
+    if wanted.is_empty() {
+        wanted = file_columns.clone();
+    }
+    let mut decimals = Vec::new();
+    for (name, field) in schema.iter() {
+        if !wanted.iter().any(|w| w == name.as_str()) {
+            continue;
+        }
+        match parquet_reading(&field.dtype) {
+            Ok(true) => decimals.push(name.to_string()),
+            Ok(false) => {}
+            Err(dtype) => {
+                return Err(TableError::UnsupportedColumn {
+                    path: path.to_path_buf(),
+                    column: name.to_string(),
+                    dtype,
+                })
+            }
+        }
+    }
+    let mut frame = reader
+        .with_columns(Some(wanted))
+        .with_slice(slice)
+        .finish()
+        .map_err(|e| parquet_error(path, e))?;
+    let mut notes = Vec::new();
+    for name in &decimals {
+        let column = frame.column(name).map_err(|e| parquet_error(path, e))?;
+        // Whole numbers stay whole (800, not 800.0, when read as text); the rest become the
+        // double nearest each decimal (the number a CSV holding the same digits gives).
+        let (to, words) = match column.dtype() {
+            DataType::Decimal(p, 0) if *p <= 18 => (DataType::Int64, "64-bit integers"),
+            _ => (DataType::Float64, "the nearest double-precision numbers"),
+        };
+        let converted = column.cast(&to).map_err(|e| parquet_error(path, e))?;
+        notes.push(format!(
+            "{}: column '{name}' is {} in the file; read as {words}",
+            path.display(),
+            column.dtype()
+        ));
+        frame
+            .replace(name, converted)
+            .map_err(|e| parquet_error(path, e))?;
+    }
+    Ok((frame, file_columns, notes))
+}
+
+fn parquet_error(path: &Path, e: PolarsError) -> TableError {
+    TableError::Parquet {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// How many [`without_panics`] calls are running (the panic hook keeps quiet while any is).
+static QUIET_PANICS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// Runs `f` (a call into polars on a user's file) and turns a panic inside it, on this thread
+/// or a worker it waits for, into [`TableError::Parquet`] naming the file. The default panic
+/// message is not printed meanwhile: the error says what happened.
+fn without_panics<T>(path: &Path, f: impl FnOnce() -> T) -> Result<T, TableError> {
+    use std::sync::atomic::Ordering;
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if QUIET_PANICS.load(Ordering::SeqCst) == 0 {
+                previous(info);
+            }
+        }));
+    });
+    QUIET_PANICS.fetch_add(1, Ordering::SeqCst);
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    QUIET_PANICS.fetch_sub(1, Ordering::SeqCst);
+    result.map_err(|payload| {
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown failure".into());
+        TableError::Parquet {
+            path: path.to_path_buf(),
+            message: format!("the Parquet reader failed ({what})"),
+        }
+    })
+}
+
+/// A CSV or Parquet file opened to be read in chunks of rows, as often as a caller needs (a
+/// pipe is read into memory once, a file is mapped), so that a log of any length is processed
+/// in the memory of one chunk.
+///
+/// Each chunk is a [`Table`] of whole records whose lines are those of the file; a CSV chunk is
+/// read exactly as the whole file would be (the header, then its records), so the cells, the
+/// checks and the messages are those of [`read_table_numeric`].
+#[derive(Debug)]
+pub struct ChunkedTable {
+    path: PathBuf,
+    source: ChunkSource,
+}
+
+/// Where a [`ChunkedTable`] reads from.
+#[derive(Debug)]
+enum ChunkSource {
+    /// A CSV file: its bytes, the header record and where the records after it start.
+    Csv {
+        bytes: FileBytes,
+        header: Vec<u8>,
+        header_lines: u64,
+        data_start: usize,
+        data_line: u64,
+    },
+    /// A Parquet file of this many rows.
+    Parquet { rows: usize },
+}
+
+/// The end of the CSV record starting at `pos` (the index of its line break outside quotes, or
+/// the end of the text); a quoted field may span lines. The same reading as [`scan`]'s.
+fn record_end(body: &[u8], pos: usize) -> usize {
+    let n = body.len();
+    let end = memchr::memchr(b'\n', &body[pos..]).map_or(n, |k| pos + k);
+    if memchr::memchr(b'"', &body[pos..end]).is_none() {
+        return end;
+    }
+    let mut in_quotes = false;
+    for (i, &b) in body.iter().enumerate().skip(pos) {
+        if b == b'"' {
+            in_quotes = !in_quotes;
+        } else if b == b'\n' && !in_quotes {
+            return i;
+        }
+    }
+    n
+}
+
+impl ChunkedTable {
+    /// Opens `path` (`.parquet`/`.pq` is Parquet, anything else CSV) and finds its header.
+    pub fn open(path: &Path) -> Result<Self, TableError> {
+        if matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("parquet") | Some("pq")
+        ) {
+            let rows = parquet_rows(path)?;
+            return Ok(Self {
+                path: path.to_path_buf(),
+                source: ChunkSource::Parquet { rows },
+            });
+        }
+        let bytes = with_lf_line_ends(file_bytes(path)?);
+        let b = bytes.as_ref();
+        let bom = if b.starts_with(&[0xEF, 0xBB, 0xBF]) {
+            3
+        } else {
+            0
+        };
+        let (mut pos, mut line) = (bom, 1u64);
+        let header = loop {
+            if pos >= b.len() {
+                return Err(TableError::Empty {
+                    path: path.to_path_buf(),
+                });
+            }
+            let end = record_end(b, pos);
+            let record = &b[pos..end];
+            let lines = 1 + memchr::memchr_iter(b'\n', record).count() as u64;
+            let trimmed = record.strip_suffix(b"\r").unwrap_or(record);
+            let (start, start_line) = (pos, line);
+            pos = (end + 1).min(b.len());
+            line += lines;
+            if trimmed.iter().all(|c| c.is_ascii_whitespace()) || trimmed.first() == Some(&b'#') {
+                continue;
+            }
+            break (b[start..start + trimmed.len()].to_vec(), start_line, lines);
+        };
+        let (header, header_line, header_lines) = header;
+        debug_assert_eq!(header_line + header_lines, line);
+        Ok(Self {
+            path: path.to_path_buf(),
+            source: ChunkSource::Csv {
+                header,
+                header_lines,
+                data_start: pos,
+                data_line: line,
+                bytes,
+            },
+        })
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Reads the file in chunks of about `chunk_rows` records (at least one), building the
+    /// columns `keep` accepts (those `numeric` accepts as `Float64`, as [`read_table_numeric`]
+    /// does), and calls `f` with each chunk in file order. A file with no data rows is
+    /// [`TableError::NoRows`]; `f`'s error stops the reading.
+    pub fn for_each<E: From<TableError>>(
+        &self,
+        chunk_rows: usize,
+        keep: &dyn Fn(&str) -> bool,
+        numeric: &dyn Fn(&str) -> bool,
+        f: &mut dyn FnMut(Table) -> Result<ControlFlow<()>, E>,
+    ) -> Result<(), E> {
+        let chunk_rows = chunk_rows.max(1);
+        match &self.source {
+            ChunkSource::Parquet { rows } => {
+                if *rows == 0 {
+                    return Err(E::from(TableError::NoRows {
+                        path: self.path.clone(),
+                        header_line: 1,
+                    }));
+                }
+                for offset in (0..*rows).step_by(chunk_rows) {
+                    let chunk = read_parquet_slice(&self.path, keep, Some((offset, chunk_rows)))?;
+                    if f(chunk)?.is_break() {
+                        break;
+                    }
+                }
+                Ok(())
+            }
+            ChunkSource::Csv {
+                bytes,
+                header,
+                header_lines,
+                data_start,
+                data_line,
+            } => {
+                let b = bytes.as_ref();
+                let (mut pos, mut line, mut rows) = (*data_start, *data_line, 0usize);
+                while pos < b.len() {
+                    let (start, start_line) = (pos, line);
+                    for _ in 0..chunk_rows {
+                        if pos >= b.len() {
+                            break;
+                        }
+                        pos = (record_end(b, pos) + 1).min(b.len());
+                    }
+                    let piece = &b[start..pos];
+                    line += memchr::memchr_iter(b'\n', piece).count() as u64;
+                    let mut text = Vec::with_capacity(header.len() + 1 + piece.len());
+                    text.extend_from_slice(header);
+                    text.push(b'\n');
+                    text.extend_from_slice(piece);
+                    let first_line = start_line - header_lines;
+                    match read_csv_bytes_at(
+                        &self.path,
+                        FileBytes::Owned(text),
+                        CsvOptions { all_text: true },
+                        keep,
+                        numeric,
+                        first_line,
+                    ) {
+                        // Only comments or blank lines in this stretch.
+                        Err(TableError::NoRows { .. }) => continue,
+                        Err(e) => return Err(E::from(e)),
+                        Ok(t) => {
+                            rows += t.height();
+                            if f(t)?.is_break() {
+                                return Ok(());
+                            }
+                        }
+                    }
+                }
+                if rows == 0 {
+                    // The header alone, read as the whole file would be, gives the error
+                    // (no data rows, or what is wrong with the header itself).
+                    let mut text = header.clone();
+                    text.push(b'\n');
+                    read_csv_bytes_at(
+                        &self.path,
+                        FileBytes::Owned(text),
+                        CsvOptions { all_text: true },
+                        keep,
+                        numeric,
+                        *data_line - header_lines,
+                    )?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
 /// One pass over the bytes: find the header, count fields per record, note each record's line.
-fn scan(path: &Path, bytes: &[u8]) -> Result<Layout, TableError> {
+fn scan(
+    path: &Path,
+    bytes: &[u8],
+    first_line: u64,
+    numeric: &dyn Fn(&str) -> bool,
+) -> Result<Layout, TableError> {
     let has_bom = bytes.starts_with(&[0xEF, 0xBB, 0xBF]);
     let bom_len = if has_bom { 3 } else { 0 };
     let body = &bytes[bom_len..];
@@ -455,8 +846,11 @@ fn scan(path: &Path, bytes: &[u8]) -> Result<Layout, TableError> {
     let mut header: Option<(u64, Vec<String>)> = None;
     let mut record_lines: Vec<u64> = Vec::new();
     let mut kept_spans: Vec<(usize, usize)> = Vec::new();
+    // Where each record starts, kept only for a read that keeps the raw text (numeric columns).
+    let mut record_starts: Vec<usize> = Vec::new();
+    let mut keep_starts = false;
 
-    let mut line_no: u64 = 1;
+    let mut line_no: u64 = first_line;
     let mut pos = 0usize;
     let n = body.len();
     while pos < n {
@@ -536,6 +930,7 @@ fn scan(path: &Path, bytes: &[u8]) -> Result<Layout, TableError> {
                         });
                     }
                 }
+                keep_starts = names.iter().any(|c| numeric(c));
                 header = Some((start_line, names));
             }
             Some((_, names)) => {
@@ -548,17 +943,24 @@ fn scan(path: &Path, bytes: &[u8]) -> Result<Layout, TableError> {
                     });
                 }
                 record_lines.push(start_line);
+                if keep_starts {
+                    record_starts.push(start + bom_len);
+                }
             }
         }
-        kept_spans.push((start, start + trimmed_end.len()));
+        // Consecutive records separated by a bare LF are one span: the cleaned copy is the same
+        // bytes, and a file that needs no cleaning keeps a few spans rather than one per row.
+        let end = start + trimmed_end.len();
+        match kept_spans.last_mut() {
+            Some(last) if last.1 + 1 == start && body[last.1] == b'\n' => last.1 = end,
+            _ => kept_spans.push((start, end)),
+        }
     }
     let Some((header_line, columns)) = header else {
         return Err(TableError::Empty {
             path: path.to_path_buf(),
         });
     };
-    // kept_spans: the header, then every record; offsets are into `body`, after any BOM.
-    let record_starts: Vec<usize> = kept_spans[1..].iter().map(|&(s, _)| s + bom_len).collect();
     let cleaned = if needs_cleaning {
         let mut out = Vec::with_capacity(body.len());
         for (s, e) in kept_spans {
@@ -663,6 +1065,11 @@ impl Table {
         &self.lines
     }
 
+    /// Notes on how columns were read (a Parquet DECIMAL column converted to doubles).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
     /// True when the table keeps the file's text for [`Table::raw_cell`] (a typed CSV read).
     pub fn has_raw_text(&self) -> bool {
         self.raw.is_some()
@@ -703,7 +1110,7 @@ impl Table {
             .map_err(|_| TableError::MissingColumn {
                 path: self.path.clone(),
                 column: name.to_string(),
-                available: self.column_names().join(", "),
+                available: self.file_columns.join(", "),
             })
     }
 
@@ -925,6 +1332,64 @@ mod tests {
         let t = read("a,b\n1,2\n").unwrap();
         let e = t.column("c").unwrap_err().to_string();
         assert_eq!(e, "t.csv: no column 'c' (columns: a, b)");
+    }
+
+    /// Every chunk size from 1 to past the end gives the rows, lines and cells of the whole read.
+    #[test]
+    fn chunks_give_the_rows_lines_and_cells_of_the_whole_file() {
+        let text = "\u{feff}# note\n\nid,note,v\r\n1,\"a\r\nb\",x\r\n# mid\r\n\r\n2,,2.5\r\n3,\"q \"\"z\"\"\",3\r\n";
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.csv");
+        std::fs::write(&path, text).unwrap();
+        let numeric = |h: &str| h == "v";
+        let whole = read_table_numeric(&path, &|_| true, &numeric).unwrap();
+        let table = ChunkedTable::open(&path).unwrap();
+        for chunk in 1..=8 {
+            let (mut lines, mut notes, mut raw) = (Vec::new(), Vec::new(), Vec::new());
+            table
+                .for_each(chunk, &|_| true, &numeric, &mut |t: Table| {
+                    lines.extend_from_slice(t.lines());
+                    notes.extend(t.text("note")?);
+                    raw.extend((0..t.height()).map(|r| t.raw_cell(r, "v")));
+                    Ok::<_, TableError>(ControlFlow::Continue(()))
+                })
+                .unwrap();
+            assert_eq!(lines, whole.lines(), "chunk {chunk}");
+            assert_eq!(notes, whole.text("note").unwrap(), "chunk {chunk}");
+            let whole_raw: Vec<_> = (0..whole.height())
+                .map(|r| whole.raw_cell(r, "v"))
+                .collect();
+            assert_eq!(raw, whole_raw, "chunk {chunk}");
+        }
+        assert_eq!(whole.lines(), &[4, 8, 9]);
+    }
+
+    #[test]
+    fn chunk_errors_name_the_files_lines() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.csv");
+        let first = |text: &str| {
+            std::fs::write(&path, text).unwrap();
+            let t = ChunkedTable::open(&path)?;
+            t.for_each(1, &|_| true, &|_| false, &mut |_| {
+                Ok::<_, TableError>(ControlFlow::Continue(()))
+            })
+        };
+        let e = first("a,b\n1,2\n\n3\n").unwrap_err().to_string();
+        assert!(
+            e.ends_with("line 4: 1 fields where the header has 2"),
+            "{e}"
+        );
+        let e = first("# c\na,b\n").unwrap_err().to_string();
+        assert!(e.ends_with("line 2: only a header, no data rows"), "{e}");
+        let e = first("a,b\n1,\"2\n").unwrap_err().to_string();
+        assert!(e.ends_with("line 2: a quoted field is not closed"), "{e}");
+        assert!(matches!(first("# only\n"), Err(TableError::Empty { .. })));
+        let e = first("a;b\n1;2\n").unwrap_err().to_string();
+        assert!(e.contains("semicolon-separated"), "{e}");
+        // Comments only after the header, in a chunk of their own.
+        let e = first("a,b\n# x\n# y\n").unwrap_err().to_string();
+        assert!(e.ends_with("line 1: only a header, no data rows"), "{e}");
     }
 
     #[test]

@@ -24,10 +24,219 @@ use crate::data::binary::{fit, BinaryFit, Link, Separation};
 use crate::data::checks::OBLIQUITY_DOMAIN_DEG;
 use crate::data::outcome::read_outcome;
 use crate::stats::binomial;
-use crate::table::{read_table, CsvOptions};
+use crate::table::{ChunkedTable, Table, TableError};
 use serde_json::{json, Map, Value};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
+use std::ops::ControlFlow;
 use std::path::Path;
+
+/// Rows of the shots file read at a time.
+const CHUNK_ROWS: usize = 1 << 18;
+
+/// The columns of one chunk of the shots file, parsed as the whole file used to be (numbers
+/// cell by cell, so a bad cell names its line).
+struct ShotColumns {
+    obliquity: Vec<Option<f64>>,
+    outcome: Vec<Option<String>>,
+    keys: Vec<Vec<Option<String>>>,
+    shot_id: Option<Vec<Option<String>>>,
+    covariates: Vec<Vec<Option<f64>>>,
+}
+
+impl ShotColumns {
+    /// Parses a chunk's columns, in the order their errors are reported.
+    fn read(t: &Table, by: &[String], cov: &Covariates) -> Result<Self, TableError> {
+        Ok(Self {
+            obliquity: t.numbers("obliquity_deg")?,
+            outcome: t.text("outcome")?,
+            keys: by.iter().map(|n| t.text(n)).collect::<Result<_, _>>()?,
+            shot_id: if t.has_column("shot_id") {
+                Some(t.text("shot_id")?)
+            } else {
+                None
+            },
+            covariates: cov
+                .names
+                .iter()
+                .map(|n| t.numbers(n))
+                .collect::<Result<_, _>>()?,
+        })
+    }
+}
+
+/// What the first pass over the shots file learns: which `--by` columns hold only numbers, and
+/// the hashes of the shot ids seen more than once (the rows whose ids are compared as text).
+struct ShotsFacts {
+    numeric: Vec<bool>,
+    repeated: HashSet<u64>,
+    hasher: polars::prelude::PlRandomState,
+}
+
+impl ShotsFacts {
+    /// Reads the whole file once; an error in a column is the one the whole file read at once
+    /// gives (the first bad cell of the first column in the order of [`ShotColumns::read`]).
+    fn gather(
+        table: &ChunkedTable,
+        keep: &dyn Fn(&str) -> bool,
+        by: &[String],
+        cov: &Covariates,
+    ) -> Result<Self, CliError> {
+        use std::hash::BuildHasher;
+        let hasher = polars::prelude::PlRandomState::default();
+        let mut numeric = vec![true; by.len()];
+        let mut hashes: Vec<u64> = Vec::new();
+        // (column stage, error): the first error of each stage, in file order.
+        let mut first_error: BTreeMap<usize, TableError> = BTreeMap::new();
+        table
+            .for_each(CHUNK_ROWS, keep, &|_| false, &mut |t| {
+                let stage_errors = column_errors(&t, by, cov);
+                for (stage, e) in stage_errors {
+                    first_error.entry(stage).or_insert(e);
+                }
+                if !first_error.is_empty() {
+                    return Ok::<_, TableError>(ControlFlow::Continue(()));
+                }
+                for (j, name) in by.iter().enumerate() {
+                    let text = t.text(name)?;
+                    numeric[j] &= text.iter().flatten().all(|s| s.parse::<f64>().is_ok());
+                }
+                if t.has_column("shot_id") {
+                    let ids = t.text("shot_id")?;
+                    hashes.extend(ids.iter().flatten().map(|id| hasher.hash_one(id.trim())));
+                }
+                Ok(ControlFlow::Continue(()))
+            })
+            .map_err(CliError::input)?;
+        if let Some((_, e)) = first_error.into_iter().next() {
+            return Err(CliError::input(e));
+        }
+        hashes.sort_unstable();
+        let repeated = hashes
+            .windows(2)
+            .filter(|w| w[0] == w[1])
+            .map(|w| w[0])
+            .collect();
+        Ok(Self {
+            numeric,
+            repeated,
+            hasher,
+        })
+    }
+}
+
+/// The errors of a chunk's columns by stage (obliquity 0, outcome 1, the `--by` columns, the
+/// shot id, the covariates), as [`ShotColumns::read`] would meet them one after the other.
+fn column_errors(t: &Table, by: &[String], cov: &Covariates) -> Vec<(usize, TableError)> {
+    let mut errors = Vec::new();
+    if let Err(e) = t.numbers("obliquity_deg") {
+        errors.push((0, e));
+    }
+    if let Err(e) = t.text("outcome") {
+        errors.push((1, e));
+    }
+    for (j, name) in by.iter().enumerate() {
+        if let Err(e) = t.text(name) {
+            errors.push((2 + j, e));
+        }
+    }
+    let after = 2 + by.len();
+    if t.has_column("shot_id") {
+        if let Err(e) = t.text("shot_id") {
+            errors.push((after, e));
+        }
+    }
+    for (j, name) in cov.names.iter().enumerate() {
+        if let Err(e) = t.numbers(name) {
+            errors.push((after + 1 + j, e));
+        }
+    }
+    errors
+}
+
+/// The first line of each shot id whose hash was seen twice.
+#[derive(Default)]
+struct ExactIds(BTreeMap<String, u64>);
+
+/// Adds a chunk's usable rows to their groups, with the warnings and errors of the row loop.
+fn group_rows(
+    path: &Path,
+    t: &Table,
+    c: &ShotColumns,
+    facts: &ShotsFacts,
+    ids: &mut ExactIds,
+    groups: &mut BTreeMap<GroupKey, Group>,
+    cov: &Covariates,
+) -> Result<(), CliError> {
+    use std::hash::BuildHasher;
+    for row in 0..t.height() {
+        let line = t.line(row);
+        if let Some(id) = c.shot_id.as_ref().and_then(|c| c[row].as_deref()) {
+            let id = id.trim();
+            if facts.repeated.contains(&facts.hasher.hash_one(id)) {
+                if let Some(first) = ids.0.insert(id.to_string(), line) {
+                    return Err(CliError::input(format!(
+                        "{}: line {line}: column 'shot_id': '{id}' is used again (first on line {first}); \
+                         each shot must appear once",
+                        path.display()
+                    )));
+                }
+            }
+        }
+        let (Some(x), Some(o)) = (c.obliquity[row], c.outcome[row].as_deref()) else {
+            eprintln!(
+                "warning: {}: line {line}: no {}; row left out",
+                path.display(),
+                if c.obliquity[row].is_none() {
+                    "obliquity_deg"
+                } else {
+                    "outcome"
+                }
+            );
+            continue;
+        };
+        if !OBLIQUITY_DOMAIN_DEG.contains(&x) {
+            return Err(CliError::input(format!(
+                "{}: line {line}: column 'obliquity_deg': {x} is outside 0 <= obliquity < 90 deg",
+                path.display()
+            )));
+        }
+        let cell = read_outcome(Some(o));
+        if let Some(warning) = cell.warning(path, line) {
+            eprintln!("warning: {warning}");
+        }
+        let Some(event) = cell.event() else {
+            continue;
+        };
+        let z: Option<Vec<f64>> = c.covariates.iter().map(|col| col[row]).collect();
+        let Some(z) = z else {
+            eprintln!(
+                "warning: {}: line {line}: a covariate ({}) is empty; row left out",
+                path.display(),
+                cov.names.join(", ")
+            );
+            continue;
+        };
+        let key: GroupKey = c
+            .keys
+            .iter()
+            .zip(&facts.numeric)
+            .map(|(k, &is_num)| {
+                let text = k[row].clone();
+                let number = text
+                    .as_deref()
+                    .filter(|_| is_num)
+                    .and_then(|t| t.trim().parse::<f64>().ok())
+                    .map(OrderedNumber);
+                (number, text)
+            })
+            .collect();
+        let entry = groups.entry(key).or_default();
+        entry.0.push(x);
+        entry.1.push(event);
+        entry.2.extend(z);
+    }
+    Ok(())
+}
 
 /// The values of the `--by` columns of one group: the number (for ordering a numeric column) and
 /// the text as written.
@@ -51,8 +260,9 @@ impl Ord for OrderedNumber {
     }
 }
 
-/// One group's shots: obliquity, event, covariate values.
-type Group = (Vec<f64>, Vec<bool>, Vec<Vec<f64>>);
+/// One group's shots: obliquity, event, covariate values (one row of `names.len()` per shot,
+/// back to back).
+type Group = (Vec<f64>, Vec<bool>, Vec<f64>);
 
 /// The group's `--by` values, as `nose=ogive, material=35CrMnSi` (or `all shots`).
 fn group_label(by: &[String], key: &GroupKey) -> String {
@@ -142,99 +352,29 @@ pub fn run_data(
     cov: &Covariates,
     format: Format,
 ) -> CmdResult {
-    // All text: a number column is then parsed cell by cell, so bad cells name their line.
-    let table = read_table(path, CsvOptions { all_text: true }).map_err(CliError::input)?;
-    let obliquity = table.numbers("obliquity_deg").map_err(CliError::input)?;
-    let outcome = table.text("outcome").map_err(CliError::input)?;
-    let mut keys = Vec::new();
-    let mut numeric = Vec::new();
-    for name in by {
-        let text = table.text(name).map_err(CliError::input)?;
-        // A column whose every cell is a number is keyed by number in the JSON.
-        numeric.push(text.iter().flatten().all(|s| s.parse::<f64>().is_ok()));
-        keys.push(text);
-    }
-    let shot_id = if table.has_column("shot_id") {
-        Some(table.text("shot_id").map_err(CliError::input)?)
-    } else {
-        None
-    };
-    let covariates: Vec<Vec<Option<f64>>> = cov
-        .names
-        .iter()
-        .map(|n| table.numbers(n).map_err(CliError::input))
-        .collect::<Result<_, _>>()?;
-    let mut first_line_of_id: BTreeMap<&str, u64> = BTreeMap::new();
+    let table = ChunkedTable::open(path).map_err(CliError::input)?;
+    let mut wanted: HashSet<&str> = ["obliquity_deg", "outcome", "shot_id"].into();
+    wanted.extend(by.iter().map(String::as_str));
+    wanted.extend(cov.names.iter().map(String::as_str));
+    let keep = |h: &str| wanted.contains(h);
+    let shots = ShotsFacts::gather(&table, &keep, by, cov)?;
+    let mut suspects = ExactIds::default();
     let mut groups: BTreeMap<GroupKey, Group> = BTreeMap::new();
-    for row in 0..table.height() {
-        let line = table.line(row);
-        if let Some(id) = shot_id.as_ref().and_then(|c| c[row].as_deref()) {
-            let id = id.trim();
-            if let Some(first) = first_line_of_id.insert(id, line) {
-                return Err(CliError::input(format!(
-                    "{}: line {line}: column 'shot_id': '{id}' is used again (first on line {first}); \
-                     each shot must appear once",
-                    path.display()
-                )));
-            }
-        }
-        let (Some(x), Some(o)) = (obliquity[row], outcome[row].as_deref()) else {
-            eprintln!(
-                "warning: {}: line {line}: no {}; row left out",
-                path.display(),
-                if obliquity[row].is_none() {
-                    "obliquity_deg"
-                } else {
-                    "outcome"
-                }
-            );
-            continue;
-        };
-        if !OBLIQUITY_DOMAIN_DEG.contains(&x) {
-            return Err(CliError::input(format!(
-                "{}: line {line}: column 'obliquity_deg': {x} is outside 0 <= obliquity < 90 deg",
-                path.display()
-            )));
-        }
-        let cell = read_outcome(Some(o));
-        if let Some(warning) = cell.warning(path, line) {
-            eprintln!("warning: {warning}");
-        }
-        let Some(event) = cell.event() else {
-            continue;
-        };
-        let z: Option<Vec<f64>> = covariates.iter().map(|c| c[row]).collect();
-        let Some(z) = z else {
-            eprintln!(
-                "warning: {}: line {line}: a covariate ({}) is empty; row left out",
-                path.display(),
-                cov.names.join(", ")
-            );
-            continue;
-        };
-        let key: GroupKey = keys
-            .iter()
-            .zip(&numeric)
-            .map(|(k, &is_num)| {
-                let text = k[row].clone();
-                let number = text
-                    .as_deref()
-                    .filter(|_| is_num)
-                    .and_then(|t| t.trim().parse::<f64>().ok())
-                    .map(OrderedNumber);
-                (number, text)
-            })
-            .collect();
-        let entry = groups.entry(key).or_default();
-        entry.0.push(x);
-        entry.1.push(event);
-        entry.2.push(z);
-    }
+    table.for_each::<CliError>(CHUNK_ROWS, &keep, &|_| false, &mut |t| {
+        let c = ShotColumns::read(&t, by, cov).map_err(CliError::input)?;
+        group_rows(path, &t, &c, &shots, &mut suspects, &mut groups, cov)?;
+        Ok(ControlFlow::Continue(()))
+    })?;
     let mut out = Vec::new();
     for (key, (x, y, z)) in &groups {
         let f = fit(x, y, link).map_err(CliError::internal)?;
+        let z: Vec<Vec<f64>> = z
+            .chunks(cov.names.len().max(1))
+            .map(<[f64]>::to_vec)
+            .collect();
+        let z = if cov.names.is_empty() { Vec::new() } else { z };
         let mut m = Map::new();
-        for ((name, (_, value)), &is_num) in by.iter().zip(key).zip(&numeric) {
+        for ((name, (_, value)), &is_num) in by.iter().zip(key).zip(&shots.numeric) {
             let v = match value {
                 None => Value::Null,
                 Some(s) if is_num => s.parse::<f64>().map_or_else(|_| json!(s), |n| json!(n)),
@@ -244,7 +384,7 @@ pub fn run_data(
         }
         m.extend(group_json(&f));
         if !cov.names.is_empty() {
-            let c = covariate_json(x, z, y, link, cov).map_err(|e| {
+            let c = covariate_json(x, &z, y, link, cov).map_err(|e| {
                 CliError::input(format!(
                     "{}: group {}: {e}",
                     path.display(),
@@ -347,4 +487,11 @@ pub fn group_json(f: &BinaryFit) -> Map<String, Value> {
     }
     m.insert("status".into(), json!(status));
     m
+}
+
+impl From<TableError> for CliError {
+    /// The shots file could not be read as a table: bad input.
+    fn from(e: TableError) -> Self {
+        CliError::input(e)
+    }
 }

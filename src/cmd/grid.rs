@@ -27,71 +27,80 @@ pub fn number_cell(format: Format, x: Option<f64>, decimals: usize) -> String {
 
 /// Renders `rows` under `headers` in `format` (JSON is rendered as the text table).
 pub fn render(format: Format, headers: &[&str], rows: &[Vec<String>], align: Align) -> String {
-    let mut out = String::new();
-    let mut push = |line: String| {
-        out.push_str(&line);
-        out.push('\n');
-    };
-    match format {
-        Format::Csv => {
-            push(
-                headers
-                    .iter()
-                    .map(|h| csv_cell(h))
-                    .collect::<Vec<_>>()
-                    .join(","),
-            );
-            for r in rows {
-                push(r.iter().map(|c| csv_cell(c)).collect::<Vec<_>>().join(","));
-            }
-        }
-        Format::Markdown => {
-            let cell = markdown_cell;
-            push(format!(
-                "| {} |",
-                headers
-                    .iter()
-                    .map(|h| cell(h))
-                    .collect::<Vec<_>>()
-                    .join(" | ")
-            ));
-            push(format!("|{}|", vec!["---"; headers.len()].join("|")));
-            for r in rows {
-                push(format!(
-                    "| {} |",
-                    r.iter().map(|c| cell(c)).collect::<Vec<_>>().join(" | ")
-                ));
-            }
-        }
-        Format::Table | Format::Json => {
-            let mut width: Vec<usize> = headers.iter().map(|h| h.chars().count()).collect();
-            for r in rows {
-                for (w, c) in width.iter_mut().zip(r) {
-                    *w = (*w).max(c.chars().count());
-                }
-            }
-            let mut line = |cells: Vec<&str>| {
-                let padded: Vec<String> = cells
-                    .iter()
-                    .zip(&width)
-                    .enumerate()
-                    .map(|(i, (c, &w))| {
-                        if i > 0 && align == Align::LabelsThenNumbers {
-                            format!("{c:>w$}")
-                        } else {
-                            format!("{c:<w$}")
-                        }
-                    })
-                    .collect();
-                push(padded.join("  ").trim_end().to_string());
-            };
-            line(headers.to_vec());
-            for r in rows {
-                line(r.iter().map(String::as_str).collect());
-            }
+    let mut width: Vec<usize> = Vec::new();
+    if matches!(format, Format::Table | Format::Json) {
+        width = headers.iter().map(|h| h.chars().count()).collect();
+        for r in rows {
+            widen(&mut width, r);
         }
     }
+    let mut out = String::new();
+    out.push_str(&header_lines(format, headers, &width, align));
+    for r in rows {
+        out.push_str(&row_line(format, r, &width, align));
+    }
     out
+}
+
+/// Widens the table's column widths to hold `row` (for a table printed as it is produced: the
+/// widths of every row first, then [`header_lines`] and each [`row_line`]).
+pub fn widen(width: &mut [usize], row: &[String]) {
+    for (w, c) in width.iter_mut().zip(row) {
+        *w = (*w).max(c.chars().count());
+    }
+}
+
+/// The header line(s) of a table in `format`, newline-terminated (`width`: the column widths
+/// of the text table, unused by the other formats).
+pub fn header_lines(format: Format, headers: &[&str], width: &[usize], align: Align) -> String {
+    match format {
+        Format::Csv => {
+            let line = headers.iter().map(|h| csv_cell(h)).collect::<Vec<_>>();
+            format!("{}\n", line.join(","))
+        }
+        Format::Markdown => {
+            let cells = headers.iter().map(|h| markdown_cell(h)).collect::<Vec<_>>();
+            format!(
+                "| {} |\n|{}|\n",
+                cells.join(" | "),
+                vec!["---"; headers.len()].join("|")
+            )
+        }
+        Format::Table | Format::Json => table_line(headers, width, align),
+    }
+}
+
+/// One row of a table in `format`, newline-terminated.
+pub fn row_line(format: Format, row: &[String], width: &[usize], align: Align) -> String {
+    match format {
+        Format::Csv => {
+            let line = row.iter().map(|c| csv_cell(c)).collect::<Vec<_>>();
+            format!("{}\n", line.join(","))
+        }
+        Format::Markdown => {
+            let cells = row.iter().map(|c| markdown_cell(c)).collect::<Vec<_>>();
+            format!("| {} |\n", cells.join(" | "))
+        }
+        Format::Table | Format::Json => table_line(row, width, align),
+    }
+}
+
+/// One line of the text table: cells padded to `width`, two spaces apart, no trailing blanks.
+fn table_line<S: AsRef<str>>(cells: &[S], width: &[usize], align: Align) -> String {
+    let padded: Vec<String> = cells
+        .iter()
+        .zip(width)
+        .enumerate()
+        .map(|(i, (c, &w))| {
+            let c = c.as_ref();
+            if i > 0 && align == Align::LabelsThenNumbers {
+                format!("{c:>w$}")
+            } else {
+                format!("{c:<w$}")
+            }
+        })
+        .collect();
+    format!("{}\n", padded.join("  ").trim_end())
 }
 
 /// Prints rows with labels left and numbers right (statistics tables).

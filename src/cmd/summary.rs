@@ -13,10 +13,11 @@
 //! or the fit is not possible.
 
 use super::grid::{number_cell, print_rows};
-use super::velocity::{load_and_process, rejects_json, LogArgs};
-use super::{print_json, CliError, CmdResult, Format};
-use crate::data::summary::{summarise, KeyValue};
-use crate::stats::charge::{charge_regression, ChargeRegression, InverseCharge};
+use super::velocity::{open_and_screen, reject_json, JsonArray, LogArgs, Out};
+use super::{CliError, CmdResult, Format};
+use crate::data::stream::for_each_good;
+use crate::data::summary::{KeyValue, SummaryColumns};
+use crate::stats::charge::{charge_regression_xy, ChargeRegression, InverseCharge};
 use clap::Args;
 use serde_json::{json, Map, Value};
 
@@ -66,19 +67,40 @@ pub fn run(args: SummaryArgs) -> CmdResult {
             args.level
         )));
     }
-    let (log, p) = load_and_process(&args.log)?;
+    let sc = open_and_screen(&args.log)?;
+    let first = &sc.first;
     let by: Vec<String> = if args.by.is_empty() {
         ["charge_g", "nose", "material"]
             .iter()
-            .filter(|c| log.text_column(c).is_some() || log.number_column(c).is_some())
+            .filter(|c| first.text_column(c).is_some() || first.number_column(c).is_some())
             .map(|c| c.to_string())
             .collect()
     } else {
         args.by.clone()
     };
-    let groups = summarise(&log, &p.shots, &by).map_err(super::velocity::data_err)?;
-    let regression =
-        charge_regression(&log, &p, args.degree, args.level, &args.target_velocity_m_s);
+    // The good shots stream by once: their group columns and (charge, velocity) are kept.
+    let mut columns = SummaryColumns::new(first, &by).map_err(super::velocity::data_err)?;
+    let has_charge = first.number_column("charge_g").is_some();
+    let (mut charge_g, mut velocity_m_s) = (Vec::new(), Vec::new());
+    for_each_good(&sc.reader, &sc.options, &sc.screened, &mut |log, s| {
+        columns.push(log, s);
+        if let Some(c) = log.number("charge_g", s.row) {
+            charge_g.push(c);
+            velocity_m_s.push(s.velocity_m_s);
+        }
+        Ok::<(), CliError>(())
+    })?;
+    let groups = columns.summarise().map_err(super::velocity::data_err)?;
+    let regression = has_charge.then(|| {
+        charge_regression_xy(
+            &charge_g,
+            &velocity_m_s,
+            args.degree,
+            args.level,
+            &args.target_velocity_m_s,
+        )
+    });
+    let rejected = &sc.screened.rejected;
     if args.format == Format::Json {
         let groups_json: Vec<Value> = groups
             .iter()
@@ -93,12 +115,24 @@ pub fn run(args: SummaryArgs) -> CmdResult {
                 Value::Object(m)
             })
             .collect();
-        return print_json(&json!({
+        // serde_json orders the keys: by, charge_regression, groups, then the rejected rows,
+        // written one by one.
+        let head = serde_json::to_string_pretty(&json!({
             "by": by,
             "groups": groups_json,
             "charge_regression": regression,
-            "rejected": rejects_json(&p),
-        }));
+        }))
+        .map_err(CliError::internal)?;
+        let mut out = Out::new();
+        out.put(head.strip_suffix("\n}").unwrap_or(&head))?;
+        out.put(",\n  \"rejected\": ")?;
+        let mut array = JsonArray::open(&mut out)?;
+        for r in rejected {
+            array.push(&mut out, &reject_json(r))?;
+        }
+        array.close(&mut out)?;
+        out.put("\n}\n")?;
+        return out.finish();
     }
     let mut header: Vec<&str> = by.iter().map(String::as_str).collect();
     header.extend([
@@ -125,10 +159,10 @@ pub fn run(args: SummaryArgs) -> CmdResult {
     if args.format == Format::Table {
         println!();
         print_charge_regression(regression.as_ref());
-        if !p.rejected.is_empty() {
+        if !rejected.is_empty() {
             println!(
                 "{} rejected row(s) left out (see `ricochet velocity` or --rejects)",
-                p.rejected.len()
+                rejected.len()
             );
         }
     }

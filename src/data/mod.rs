@@ -17,6 +17,7 @@ pub mod process;
 pub mod rejects;
 pub mod schema;
 pub mod settings;
+pub mod stream;
 pub mod summary;
 pub mod velocity;
 

@@ -420,7 +420,7 @@ pub fn process(log: &ShotLog, options: &VelocityOptions) -> Processed {
 }
 
 /// What the per-row checks made of one row.
-enum RowOutcome {
+pub(crate) enum RowOutcome {
     /// A shot with its velocities.
     Good(GoodShot),
     /// The reasons the row fails.
@@ -428,7 +428,7 @@ enum RowOutcome {
 }
 
 /// The per-row checks and velocities of `row` (no whole-file checks).
-fn check_row(
+pub(crate) fn check_row(
     log: &ShotLog,
     options: &VelocityOptions,
     numeric: &[(&str, &[Cell])],

@@ -252,6 +252,8 @@ pub struct ShotLog {
     pub numbers: BTreeMap<&'static str, Vec<Cell>>,
     /// The timing columns.
     pub timing: Timing,
+    /// Notes of the reader on how columns were read (a Parquet DECIMAL column as doubles).
+    pub notes: Vec<String>,
 }
 
 impl ShotLog {
@@ -341,7 +343,11 @@ fn cells_from<S: AsRef<str>>(
 }
 
 /// Reads a canonical numeric column: from the file, from the map's constant, or `None`.
-fn numeric(table: &Table, map: &ColumnMap, name: &str) -> Result<Option<Vec<Cell>>, DataError> {
+pub(crate) fn numeric(
+    table: &Table,
+    map: &ColumnMap,
+    name: &str,
+) -> Result<Option<Vec<Cell>>, DataError> {
     let header = map.header_for(name);
     if table.has_column(header) {
         return read_cells(table, header, map.scale_for(name)).map(Some);
@@ -363,23 +369,61 @@ pub fn read_log(path: &Path, map: &ColumnMap) -> Result<ShotLog, DataError> {
 /// Reads the table under a log: only the columns the schema reads are built (`date`, `notes`
 /// and unknown columns are shape-checked by the reader but never materialised).
 pub fn read_log_table(path: &Path, map: &ColumnMap) -> Result<Table, DataError> {
-    let mut wanted: std::collections::HashSet<&str> = TEXT_COLUMNS
-        .iter()
-        .chain(&NUMBER_COLUMNS)
-        .map(|name| map.header_for(name))
-        .collect();
-    let numbered: Vec<String> = (1..=MAX_SCREENS)
-        .flat_map(|k| [format!("screen{k}_m"), format!("t{k}_us")])
-        .collect();
-    wanted.extend(numbered.iter().map(|name| map.header_for(name)));
-    // Numeric columns are parsed by polars as it reads; shot_id and the text columns stay text.
-    let text: std::collections::HashSet<&str> = TEXT_COLUMNS
-        .iter()
-        .map(|name| map.header_for(name))
-        .collect();
-    Ok(read_table_numeric(path, &|h| wanted.contains(h), &|h| {
-        wanted.contains(h) && !text.contains(h)
+    let columns = LogColumns::new(map);
+    Ok(read_table_numeric(path, &|h| columns.keep(h), &|h| {
+        columns.numeric(h)
     })?)
+}
+
+/// The file headers a log reader builds, and which of them polars parses as numbers.
+#[derive(Debug, Clone)]
+pub struct LogColumns {
+    wanted: std::collections::HashSet<String>,
+    text: std::collections::HashSet<String>,
+}
+
+impl LogColumns {
+    /// The headers of every canonical column under `map` (text: `shot_id`, `nose`, `material`,
+    /// `outcome`; the rest numbers).
+    pub fn new(map: &ColumnMap) -> Self {
+        let numbered: Vec<String> = (1..=MAX_SCREENS)
+            .flat_map(|k| [format!("screen{k}_m"), format!("t{k}_us")])
+            .collect();
+        let wanted = TEXT_COLUMNS
+            .iter()
+            .chain(&NUMBER_COLUMNS)
+            .map(|name| map.header_for(name).to_string())
+            .chain(numbered.iter().map(|name| map.header_for(name).to_string()))
+            .collect();
+        let text = TEXT_COLUMNS
+            .iter()
+            .map(|name| map.header_for(name).to_string())
+            .collect();
+        Self { wanted, text }
+    }
+
+    /// Only these canonical columns (by name; their headers under `map`).
+    pub fn only(map: &ColumnMap, names: &[&str]) -> Self {
+        let wanted = names
+            .iter()
+            .map(|name| map.header_for(name).to_string())
+            .collect();
+        let text = TEXT_COLUMNS
+            .iter()
+            .map(|name| map.header_for(name).to_string())
+            .collect();
+        Self { wanted, text }
+    }
+
+    /// True when the reader builds the column under `header`.
+    pub fn keep(&self, header: &str) -> bool {
+        self.wanted.contains(header)
+    }
+
+    /// True when polars parses the column under `header` as numbers.
+    pub fn numeric(&self, header: &str) -> bool {
+        self.wanted.contains(header) && !self.text.contains(header)
+    }
 }
 
 /// Canonical text columns the schema reads (`shot_id` first).
@@ -514,6 +558,7 @@ pub fn log_from_table(table: &Table, map: &ColumnMap) -> Result<ShotLog, DataErr
         text,
         numbers,
         timing,
+        notes: table.notes().to_vec(),
     })
 }
 

@@ -5,6 +5,7 @@
 use super::process::GoodShot;
 use super::schema::ShotLog;
 use super::DataError;
+use crate::table::TextColumn;
 use polars::prelude::*;
 use serde::Serialize;
 
@@ -43,51 +44,121 @@ pub fn summarise(
     shots: &[GoodShot],
     by: &[String],
 ) -> Result<Vec<GroupSummary>, DataError> {
-    let rows: Vec<usize> = shots.iter().map(|s| s.row).collect();
-    let mut columns: Vec<Column> = Vec::new();
-    let mut numeric = Vec::new();
-    for name in by {
-        if let Some(col) = log.text_column(name) {
-            let values: Vec<Option<&str>> = rows.iter().map(|&r| col.get(r)).collect();
-            columns.push(Column::new(name.as_str().into(), values));
-            numeric.push(false);
-        } else if let Some(col) = log.number_column(name) {
-            let values: Vec<Option<f64>> = rows.iter().map(|&r| col[r].value()).collect();
-            columns.push(Column::new(name.as_str().into(), values));
-            numeric.push(true);
-        } else {
-            return Err(DataError::Schema {
-                path: log.path.clone(),
-                message: format!(
-                    "cannot group by '{name}': the log has no such column (grouping columns: {})",
-                    log.text
-                        .keys()
-                        .chain(log.numbers.keys())
-                        .copied()
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            });
-        }
+    let mut columns = SummaryColumns::new(log, by)?;
+    for s in shots {
+        columns.push(log, s);
     }
-    let group_names: Vec<String> = if by.is_empty() {
-        columns.push(Column::new("all".into(), vec!["all"; rows.len()]));
-        vec!["all".to_string()]
-    } else {
-        by.to_vec()
-    };
-    columns.push(Column::new(
-        "velocity_m_s".into(),
-        shots.iter().map(|s| s.velocity_m_s).collect::<Vec<f64>>(),
-    ));
-    columns.push(Column::new(
-        "impact_m_s".into(),
-        shots
-            .iter()
-            .map(|s| s.impact_velocity_m_s)
-            .collect::<Vec<Option<f64>>>(),
-    ));
-    let frame = DataFrame::new(rows.len(), columns)?;
+    columns.summarise()
+}
+
+/// One `by` column of the good shots.
+#[derive(Debug)]
+enum KeyColumn {
+    /// A text column of the log.
+    Text(TextColumn),
+    /// A numeric column of the log.
+    Number(Vec<Option<f64>>),
+}
+
+/// The columns of the good shots that [`summarise`] groups, gathered shot by shot (from a
+/// whole log or from the chunks of a streamed one): the `by` values, the velocity and the
+/// impact velocity, a few bytes per shot.
+#[derive(Debug)]
+pub struct SummaryColumns {
+    by: Vec<String>,
+    keys: Vec<KeyColumn>,
+    velocity_m_s: Vec<f64>,
+    impact_m_s: Vec<Option<f64>>,
+}
+
+impl SummaryColumns {
+    /// Empty columns for grouping by `by`; a name the log (`log`: any chunk of it) has no column
+    /// for is an error listing the columns it has.
+    pub fn new(log: &ShotLog, by: &[String]) -> Result<Self, DataError> {
+        let mut keys = Vec::new();
+        for name in by {
+            if log.text_column(name).is_some() {
+                keys.push(KeyColumn::Text(TextColumn::default()));
+            } else if log.number_column(name).is_some() {
+                keys.push(KeyColumn::Number(Vec::new()));
+            } else {
+                return Err(DataError::Schema {
+                    path: log.path.clone(),
+                    message: format!(
+                        "cannot group by '{name}': the log has no such column (grouping columns: {})",
+                        log.text
+                            .keys()
+                            .chain(log.numbers.keys())
+                            .copied()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                });
+            }
+        }
+        Ok(Self {
+            by: by.to_vec(),
+            keys,
+            velocity_m_s: Vec::new(),
+            impact_m_s: Vec::new(),
+        })
+    }
+
+    /// Adds one good shot (`shot.row` indexes `log`).
+    pub fn push(&mut self, log: &ShotLog, shot: &GoodShot) {
+        for (name, key) in self.by.iter().zip(&mut self.keys) {
+            match key {
+                KeyColumn::Text(c) => c.push(log.text_at(name, shot.row)),
+                KeyColumn::Number(c) => c.push(log.number(name, shot.row)),
+            }
+        }
+        self.velocity_m_s.push(shot.velocity_m_s);
+        self.impact_m_s.push(shot.impact_velocity_m_s);
+    }
+
+    /// The summary of every group, in the order of the `by` values (nulls last).
+    pub fn summarise(self) -> Result<Vec<GroupSummary>, DataError> {
+        let by = self.by;
+        let n_rows = self.velocity_m_s.len();
+        let mut columns: Vec<Column> = Vec::new();
+        let mut numeric = Vec::new();
+        for (name, key) in by.iter().zip(self.keys) {
+            match key {
+                KeyColumn::Text(c) => {
+                    let values: Vec<Option<&str>> = c.iter().collect();
+                    columns.push(Column::new(name.as_str().into(), values));
+                    numeric.push(false);
+                }
+                KeyColumn::Number(values) => {
+                    columns.push(Column::new(name.as_str().into(), values));
+                    numeric.push(true);
+                }
+            }
+        }
+        let group_names: Vec<String> = if by.is_empty() {
+            columns.push(Column::new("all".into(), vec!["all"; n_rows]));
+            vec!["all".to_string()]
+        } else {
+            by.to_vec()
+        };
+        columns.push(Column::new("velocity_m_s".into(), self.velocity_m_s));
+        columns.push(Column::new("impact_m_s".into(), self.impact_m_s));
+        group(
+            DataFrame::new(n_rows, columns)?,
+            &by,
+            &group_names,
+            &numeric,
+        )
+    }
+}
+
+/// The polars group-by of the gathered columns, and its result as [`GroupSummary`]s.
+fn group(
+    frame: DataFrame,
+    by: &[String],
+    group_names: &[String],
+    numeric: &[bool],
+) -> Result<Vec<GroupSummary>, DataError> {
     let v = || col("velocity_m_s");
     let deviation = || v() - v().mean();
     let keys: Vec<Expr> = group_names.iter().map(|n| col(n.as_str())).collect();
@@ -119,7 +190,7 @@ pub fn summarise(
     };
     let (n, mean, ss, impact) = (f64s("n")?, f64s("mean")?, f64s("ss")?, f64s("impact_mean")?);
     let mut key_columns: Vec<Vec<KeyValue>> = Vec::new();
-    for (name, &is_num) in by.iter().zip(&numeric) {
+    for (name, &is_num) in by.iter().zip(numeric) {
         let c = out.column(name)?;
         key_columns.push(if is_num {
             c.f64()?.iter().map(KeyValue::Number).collect()

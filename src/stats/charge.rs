@@ -86,12 +86,30 @@ pub fn charge_regression(
         .iter()
         .filter_map(|s| log.number("charge_g", s.row).map(|c| (c, s.velocity_m_s)))
         .unzip();
-    let fit = match regress::polynomial(&x, &y, degree, true) {
+    Some(charge_regression_xy(
+        &x,
+        &y,
+        degree,
+        level,
+        target_velocities_m_s,
+    ))
+}
+
+/// Fits velocity `y` on charge `x` (the good shots that have a charge, in file order), as
+/// [`charge_regression`] does, for a caller that gathered them itself (a streamed log).
+pub fn charge_regression_xy(
+    x: &[f64],
+    y: &[f64],
+    degree: usize,
+    level: f64,
+    target_velocities_m_s: &[f64],
+) -> ChargeRegression {
+    let fit = match regress::polynomial(x, y, degree, true) {
         Ok(f) => f,
         Err(e) => {
-            return Some(ChargeRegression::Note {
+            return ChargeRegression::Note {
                 note: format!("no charge-to-velocity fit: {e}"),
-            })
+            }
         }
     };
     let inverse = target_velocities_m_s
@@ -111,7 +129,7 @@ pub fn charge_regression(
             },
         })
         .collect();
-    Some(ChargeRegression::Fit(ChargeFit {
+    ChargeRegression::Fit(ChargeFit {
         response: "velocity_m_s",
         predictor: "charge_g",
         degree,
@@ -121,7 +139,7 @@ pub fn charge_regression(
         r_squared: fit.r_squared,
         df_residual: fit.df_residual,
         inverse,
-    }))
+    })
 }
 
 #[cfg(test)]

@@ -23,7 +23,7 @@ use super::decimal::{Decimal, Offset};
 use super::factor::FactorColumn;
 use super::StatsError;
 use crate::error::Classify;
-use crate::table::{read_table, CsvOptions, Table, TableError};
+use crate::table::{read_table_columns, CsvOptions, Table, TableError};
 use polars::prelude::DataType;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -198,7 +198,15 @@ pub fn parse_level_specs(specs: &[String]) -> Result<Vec<(String, Vec<String>)>,
 /// number keeps its decimal digits). Returns the table too, for callers that read more columns.
 pub fn read(path: &Path, request: &FactorialRequest) -> Result<(Table, Factorial), FactorialError> {
     let started = std::time::Instant::now();
-    let table = read_table(path, CsvOptions { all_text: true })?;
+    // Only the request's columns are built (every record is still checked for its shape).
+    let keep = |h: &str| {
+        request
+            .responses
+            .iter()
+            .chain(&request.factors)
+            .any(|c| c == h)
+    };
+    let table = read_table_columns(path, CsvOptions { all_text: true }, &keep)?;
     let read_s = started.elapsed().as_secs_f64();
     let mut data = from_table(&table, request)?;
     data.read_s = read_s;
