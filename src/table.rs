@@ -846,7 +846,6 @@ fn scan(
     let mut header: Option<(u64, Vec<String>)> = None;
     let mut record_lines: Vec<u64> = Vec::new();
     let mut kept_spans: Vec<(usize, usize)> = Vec::new();
-    // Where each record starts, kept only for a read that keeps the raw text (numeric columns).
     let mut record_starts: Vec<usize> = Vec::new();
     let mut keep_starts = false;
 
@@ -948,8 +947,7 @@ fn scan(
                 }
             }
         }
-        // Consecutive records separated by a bare LF are one span: the cleaned copy is the same
-        // bytes, and a file that needs no cleaning keeps a few spans rather than one per row.
+        // Records one bare LF apart are one span (the same bytes): a few spans, not one a row.
         let end = start + trimmed_end.len();
         match kept_spans.last_mut() {
             Some(last) if last.1 + 1 == start && body[last.1] == b'\n' => last.1 = end,
