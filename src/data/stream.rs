@@ -31,6 +31,9 @@ use std::path::Path;
 /// Rows per chunk unless the caller says otherwise (about 25 MB of a typical CSV log).
 pub const DEFAULT_CHUNK_ROWS: usize = 1 << 18;
 
+/// What [`LogReader::for_each_chunk`] calls with each chunk and the index of its first row.
+pub type ChunkVisitor<'a> = dyn FnMut(&ShotLog, usize) -> Result<ControlFlow<()>, DataError> + 'a;
+
 /// A timer log opened to be read in chunks of rows as canonical [`ShotLog`]s.
 #[derive(Debug)]
 pub struct LogReader {
@@ -72,10 +75,7 @@ impl LogReader {
 
     /// Calls `f` with each chunk as a log (its rows numbered from 0, its lines those of the
     /// file) and the index in the file of the chunk's first row, in file order.
-    pub fn for_each_chunk(
-        &self,
-        f: &mut dyn FnMut(&ShotLog, usize) -> Result<ControlFlow<()>, DataError>,
-    ) -> Result<(), DataError> {
+    pub fn for_each_chunk(&self, f: &mut ChunkVisitor<'_>) -> Result<(), DataError> {
         let mut offset = 0usize;
         self.table.for_each(
             self.chunk_rows,
@@ -432,7 +432,7 @@ fn decide_candidates(candidates: Vec<Candidate>) -> Vec<Reject> {
                 });
             }
             reasons.extend(c.later);
-            (!reasons.is_empty()).then(|| Reject {
+            (!reasons.is_empty()).then_some(Reject {
                 row: c.row,
                 line: c.line,
                 shot_id: Some(c.id),
