@@ -216,10 +216,21 @@ fn critical_angle_data_in_chunks_matches_and_finds_ids_across_chunks() {
     assert!(v[0]["n"].as_u64().unwrap() > 250_000, "{v}");
     long.push_str(&format!("x0,{}\n", body[0].split_once(',').unwrap().1));
     let long_path = common::write(dir.path(), "long_dup.csv", &long);
-    let (code, _, err) = run(&["critical-angle", "--data", s(&long_path)]);
-    assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("'x0' is used again (first on line 2)"),
-        "{err}"
+    // A repeated id 300,000 rows apart, in another chunk: both rows are left out with a
+    // warning (as `velocity` rejects them) and the others are fitted.
+    let (code, out, err) = run(&[
+        "critical-angle",
+        "--data",
+        s(&long_path),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("duplicate shot_id 'x0'; rows left out"), "{err}");
+    let w: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(
+        w[0]["n"].as_u64().unwrap() + 1,
+        v[0]["n"].as_u64().unwrap(),
+        "one shot fewer than without the repeat"
     );
 }
