@@ -226,7 +226,10 @@ fn critical_angle_data_in_chunks_matches_and_finds_ids_across_chunks() {
         "json",
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("duplicate shot_id 'x0'; rows left out"), "{err}");
+    assert!(
+        err.contains("duplicate shot_id 'x0'; rows left out"),
+        "{err}"
+    );
     let w: serde_json::Value = serde_json::from_slice(&out).unwrap();
     assert_eq!(
         w[0]["n"].as_u64().unwrap() + 1,

@@ -139,7 +139,7 @@ fn table6_response_tables_pareto_and_confirmation() {
     for f in [
         "taguchi_pareto.svg",
         "taguchi_residuals.svg",
-        "taguchi_interaction_nose_material.svg",
+        "taguchi_interaction_1.svg",
         "taguchi_means.csv",
         "taguchi_sn.csv",
         "taguchi_confirmation.csv",
@@ -148,7 +148,7 @@ fn table6_response_tables_pareto_and_confirmation() {
     }
     let csv = fs::read_to_string(dir.join("taguchi_means.csv")).unwrap();
     assert!(csv.contains("Delta") && csv.contains("Rank"), "{csv}");
-    let svg = fs::read_to_string(dir.join("taguchi_interaction_nose_material.svg")).unwrap();
+    let svg = fs::read_to_string(dir.join("taguchi_interaction_1.svg")).unwrap();
     assert!(
         svg.contains("aliased with velocity_m_s"),
         "not marked aliased"

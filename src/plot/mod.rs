@@ -14,7 +14,7 @@ mod main_effects;
 mod pareto;
 mod regression;
 mod residuals;
-mod style;
+pub(crate) mod style;
 pub mod svg_check;
 mod trajectory;
 

@@ -217,7 +217,7 @@ fn anova_table(id: String, a: &AnovaSection) -> ReportTable {
             .map(|r| {
                 vec![
                     text(&r.source),
-                    ReportCell::Num(r.df),
+                    ReportCell::Num(r.df as f64),
                     ReportCell::Num(r.ss),
                     opt(r.ms),
                     opt(r.f),

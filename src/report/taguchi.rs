@@ -297,7 +297,7 @@ pub fn figures(s: &TaguchiSection) -> Result<Vec<Figure>, ReportError> {
             svg: plot::residuals_svg(&title, &panel)?,
         });
     }
-    for p in &a.pairs {
+    for (k, p) in a.pairs.iter().enumerate() {
         let done = s
             .drawn_elsewhere
             .iter()
@@ -332,7 +332,9 @@ pub fn figures(s: &TaguchiSection) -> Result<Vec<Figure>, ReportError> {
             format!("{title}: not estimable in this design, the cell means mix the interaction with the aliased effect")
         };
         out.push(Figure {
-            file: format!("taguchi_interaction_{}_{}.svg", p.a, p.b),
+            // Numbered, not named by the factors: a factor name may hold any character, a file
+            // name in the report folder may not.
+            file: format!("taguchi_interaction_{}.svg", k + 1),
             caption,
             svg: plot::interaction_svg(&title, &s.response_label, &d)?,
         });

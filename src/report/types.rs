@@ -225,7 +225,7 @@ pub struct AnovaRow {
     /// Term, `Error` or `Total`.
     pub source: String,
     /// Degrees of freedom.
-    pub df: f64,
+    pub df: usize,
     /// Sum of squares.
     pub ss: f64,
     /// Mean square.

@@ -16,25 +16,10 @@ fn stats_err(e: crate::stats::StatsError) -> StudyError {
     StudyError::Statistics(e)
 }
 
-/// A name with its unit suffix written out: `velocity_m_s` -> `velocity (m/s)`.
+/// A name with its unit suffix written out: `velocity_m_s` -> `velocity (m/s)` (the plots' one
+/// rule, [`crate::plot::style::axis_name`]).
 pub fn pretty(name: &str) -> String {
-    for (suffix, unit) in [
-        ("_m_s", "m/s"),
-        ("_deg", "deg"),
-        ("_mm", "mm"),
-        ("_g", "g"),
-        ("_kg", "kg"),
-        ("_m", "m"),
-        ("_s", "s"),
-        ("_mpa", "MPa"),
-    ] {
-        if let Some(stem) = name.strip_suffix(suffix) {
-            if !stem.is_empty() {
-                return format!("{} ({unit})", stem.replace('_', " "));
-            }
-        }
-    }
-    name.replace('_', " ")
+    crate::plot::style::axis_name(name)
 }
 
 /// The observations flattened: y and, per factor, the label of each observation.
@@ -50,6 +35,27 @@ pub(crate) fn flatten<'a>(plan: &'a Plan, obs: &Observations) -> (Vec<f64>, Vec<
         }
     }
     (y, labels)
+}
+
+/// The observations as the statistics engine fits them: a measured column as the statistics
+/// commands read its file (the exact values centred on the first, in file order, with the
+/// offset to add back), any other response as flattened, with no offset.
+pub(crate) fn fit_frame<'a>(
+    plan: &'a Plan,
+    obs: &Observations,
+) -> (Vec<f64>, Vec<Vec<&'a str>>, crate::stats::decimal::Offset) {
+    match &obs.exact {
+        Some(e) => {
+            let labels: Vec<Vec<&str>> = (0..plan.factors.len())
+                .map(|f| e.rows.iter().map(|&(run, _)| plan.label(run, f)).collect())
+                .collect();
+            (e.rows.iter().map(|r| r.1).collect(), labels, e.offset)
+        }
+        None => {
+            let (y, labels) = flatten(plan, obs);
+            (y, labels, Default::default())
+        }
+    }
 }
 
 pub(crate) fn factor_columns(
@@ -139,7 +145,7 @@ fn section(title: String, t: &anova::AnovaTable) -> AnovaSection {
             .iter()
             .map(|r| report::AnovaRow {
                 source: r.source.clone(),
-                df: r.df as f64,
+                df: r.df,
                 ss: r.ss,
                 ms: r.ms,
                 f: r.f,
@@ -180,17 +186,7 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
         ));
     }
     let (y, labels) = flatten(plan, obs);
-    // A measured column is analysed as the statistics commands analyse its file: the exact
-    // values centred on the first, in file order, the offset added back at the end.
-    let (fit_y, fit_labels, offset) = match &obs.exact {
-        Some(e) => {
-            let labels: Vec<Vec<&str>> = (0..plan.factors.len())
-                .map(|f| e.rows.iter().map(|&(run, _)| plan.label(run, f)).collect())
-                .collect();
-            (e.rows.iter().map(|r| r.1).collect(), labels, e.offset)
-        }
-        None => (y.clone(), labels.clone(), Default::default()),
-    };
+    let (fit_y, fit_labels, offset) = fit_frame(plan, obs);
     let fit_cols = factor_columns(plan, &fit_labels)?;
     let mut ra = range::analyse_in_frame(
         &fit_cols,

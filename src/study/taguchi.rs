@@ -3,7 +3,7 @@
 //! hands them to `stats::taguchi`, and labels the result for the report. It owns the wiring
 //! only; the statistics are in `stats::taguchi`, the tables and figures in `report::taguchi`.
 
-use super::analysis::{factor_columns, flatten, goal, pretty};
+use super::analysis::{factor_columns, fit_frame, goal, pretty};
 use super::resolve::Plan;
 use super::responses::Observations;
 use super::{Study, StudyError};
@@ -21,16 +21,7 @@ pub(crate) fn section(
     rep: &Report,
 ) -> Result<Option<TaguchiSection>, StudyError> {
     let spec = &study.spec.analysis;
-    let (y, labels) = flatten(plan, obs);
-    let (fit_y, fit_labels, offset) = match &obs.exact {
-        Some(e) => {
-            let labels: Vec<Vec<&str>> = (0..plan.factors.len())
-                .map(|f| e.rows.iter().map(|&(run, _)| plan.label(run, f)).collect())
-                .collect();
-            (e.rows.iter().map(|r| r.1).collect(), labels, e.offset)
-        }
-        None => (y, labels, Default::default()),
-    };
+    let (fit_y, fit_labels, offset) = fit_frame(plan, obs);
     if fit_y.len() < 2 {
         return Ok(None);
     }
