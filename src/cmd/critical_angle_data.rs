@@ -239,12 +239,23 @@ fn group_rows(
             }
             continue;
         }
-        let entry = groups.entry(key).or_default();
-        entry.0.push(x);
-        entry.1.push(event);
-        entry.2.extend(z);
+        add_shot(groups, key, x, event, z);
     }
     Ok(())
+}
+
+/// Adds one usable shot to its group.
+fn add_shot(
+    groups: &mut BTreeMap<GroupKey, Group>,
+    key: GroupKey,
+    x: f64,
+    event: bool,
+    z: Vec<f64>,
+) {
+    let entry = groups.entry(key).or_default();
+    entry.0.push(x);
+    entry.1.push(event);
+    entry.2.extend(z);
 }
 
 /// Settles the held-back rows: a repeated id's rows are left out with one warning naming its
@@ -262,10 +273,7 @@ fn settle_repeated(path: &Path, ids: ExactIds, groups: &mut BTreeMap<GroupKey, G
         }
         for (_, held) in rows {
             if let Some((key, x, event, z)) = held {
-                let entry = groups.entry(key).or_default();
-                entry.0.push(x);
-                entry.1.push(event);
-                entry.2.extend(z);
+                add_shot(groups, key, x, event, z);
             }
         }
     }

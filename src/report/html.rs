@@ -78,11 +78,11 @@ impl Exporter for Html {
             "<p class=\"answer\">{}</p>\n",
             escape(&rep.headline)
         ));
-        let groups = super::warnings::group(&rep.warnings);
+        let groups = &r.warning_groups;
         if !rep.warnings.is_empty() {
             o.push_str(&format!(
                 "<p class=\"warnsum\">{}</p>\n",
-                escape(&super::warnings::summary(&rep.warnings, &groups))
+                escape(&super::warnings::summary(&rep.warnings, groups))
             ));
         }
         if !r.figures.is_empty() {
@@ -98,7 +98,7 @@ impl Exporter for Html {
         }
         if !groups.is_empty() {
             o.push_str("<h2 id=\"warnings\">Warnings</h2>\n<div class=\"warn\"><ul>\n");
-            for g in &groups {
+            for g in groups {
                 o.push_str(&format!("<li><b>W{}</b> ", g.id));
                 if !g.subject.is_empty() {
                     o.push_str(&format!("{}: ", escape(&g.subject)));

@@ -96,11 +96,11 @@ impl Exporter for Markdown {
             text(&rep.design.chosen),
             text(&rep.headline)
         ));
-        let groups = super::warnings::group(&rep.warnings);
+        let groups = &r.warning_groups;
         if !rep.warnings.is_empty() {
             o.push_str(&format!(
                 "{}\n\n",
-                text(&super::warnings::summary(&rep.warnings, &groups))
+                text(&super::warnings::summary(&rep.warnings, groups))
             ));
         }
         if !r.figures.is_empty() {
@@ -115,7 +115,7 @@ impl Exporter for Markdown {
         }
         if !groups.is_empty() {
             o.push_str("## Warnings\n\n");
-            for g in &groups {
+            for g in groups {
                 let subject = if g.subject.is_empty() {
                     String::new()
                 } else {

@@ -86,6 +86,8 @@ pub struct Rendered<'a> {
     pub tables: Vec<ReportTable>,
     /// The figures, in display order.
     pub figures: Vec<Figure>,
+    /// The report's warnings grouped by kind, for the pages.
+    pub warning_groups: Vec<warnings::WarningGroup>,
 }
 
 /// One output format (hyperfine-style): turn the rendered report into files.
@@ -100,6 +102,7 @@ pub fn render_all(report: &Report) -> Result<Vec<OutputFile>, ReportError> {
         report,
         tables: tables::tables(report),
         figures: types::draw_figures(report)?,
+        warning_groups: warnings::group(&report.warnings),
     };
     let exporters: [&dyn Exporter; 4] = [&html::Html, &markdown::Markdown, &json::Json, &csv::Csv];
     let mut files: Vec<OutputFile> = rendered
