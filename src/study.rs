@@ -196,6 +196,16 @@ impl Study {
         Study::from_text(text, path.to_path_buf(), base, &stem)
     }
 
+    /// Reads a study given on standard input (copied to `copy`): its data paths are relative to
+    /// the working folder, its default name is `stdin`, and messages name it `<stdin>`.
+    pub fn from_stdin(copy: &Path) -> Result<Study, StudyError> {
+        let text = std::fs::read_to_string(copy).map_err(|source| StudyError::Read {
+            path: PathBuf::from("<stdin>"),
+            source,
+        })?;
+        Study::from_text(text, PathBuf::from("<stdin>"), PathBuf::from("."), "stdin")
+    }
+
     /// Parses study text from `origin`, with data paths relative to `base_dir`.
     pub fn from_text(
         text: String,

@@ -80,7 +80,7 @@ fn anova_csv_has_empty_cells_and_full_precision() {
     assert_eq!(cell(&rows, "Error", "f"), "");
     assert_eq!(cell(&rows, "Error", "p"), "");
     assert_eq!(cell(&rows, "Total", "ms"), "");
-    assert_eq!(cell(&rows, "Total", "percent_pure"), "");
+    assert_eq!(cell(&rows, "Total", "pure_contribution_pct"), "");
     // SS(nose) = 518/3 and p = 0.0880281690140845 (issue 3), printed in full.
     let ss: f64 = cell(&rows, "nose", "ss").parse().unwrap();
     assert!((ss - 518.0 / 3.0).abs() < 1e-12);

@@ -247,8 +247,8 @@ fn print_table(args: &AnovaArgs, result: &AnovaTable) {
             "ms",
             "f",
             "p",
-            "percent",
-            "percent_pure",
+            "contribution_pct",
+            "pure_contribution_pct",
         ],
         &rows,
     );

@@ -19,6 +19,7 @@ pub mod report;
 pub mod run;
 pub mod selftest;
 pub mod simulate;
+pub mod stdin;
 pub mod summary;
 pub mod sweep;
 pub mod velocity;
@@ -161,7 +162,15 @@ pub enum Command {
 
 /// Parses the command line, runs the subcommand and returns the process exit code.
 pub fn main() -> i32 {
-    let cli = Cli::parse();
+    let (args, spool) =
+        match stdin::spool_args(std::env::args_os().collect(), &mut std::io::stdin()) {
+            Ok(parsed) => parsed,
+            Err(e) => {
+                eprintln!("error: {}", e.message);
+                return e.code;
+            }
+        };
+    let cli = Cli::parse_from(args);
     let result: CmdResult = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::CriticalAngle(args) => critical_angle::run(args),
@@ -183,7 +192,11 @@ pub fn main() -> i32 {
     match result {
         Ok(()) => EXIT_OK,
         Err(e) => {
-            eprintln!("error: {}", e.message);
+            let message = match &spool {
+                Some(spool) => spool.rename_in(&e.message),
+                None => e.message,
+            };
+            eprintln!("error: {message}");
             e.code
         }
     }

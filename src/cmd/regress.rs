@@ -52,7 +52,7 @@ pub struct RegressArgs {
     pub level: f64,
     /// Output format. CSV and Markdown print sections separated by a blank line, each with its
     /// own header: coefficients (term,estimate,std_error,t,p); the fit (statistic,value: n,
-    /// residual_sd, r_squared, adj_r_squared, f, f_p, df_residual); with --predict, predictions
+    /// residual_sd, r_squared, adj_r_squared, f, p (of f), df_residual); with --predict, predictions
     /// (one column per x, then fit,se_fit,level,ci_low,ci_high,pi_low,pi_high); with --inverse,
     /// inverse (y,x,level,ci_low,ci_high,pi_low,pi_high,method; empty bounds when unbounded).
     /// CSV numbers are at full precision.
@@ -76,7 +76,7 @@ fn print_sections(
         ("r_squared", num(fit.r_squared)),
         ("adj_r_squared", num(fit.adj_r_squared)),
         ("f", num(fit.f)),
-        ("f_p", num(fit.f_p)),
+        ("p", num(fit.f_p)),
         ("df_residual", fit.df_residual.to_string()),
     ]
     .into_iter()
@@ -172,7 +172,7 @@ fn print_report_json(report: &RegressReport) -> CmdResult {
         "r_squared": fit.r_squared,
         "adj_r_squared": fit.adj_r_squared,
         "f": fit.f,
-        "f_p": fit.f_p,
+        "p": fit.f_p,
         "df_residual": fit.df_residual,
         "n": fit.n,
         "intercept": fit.intercept,

@@ -116,6 +116,7 @@ pub fn run(args: RunArgs) -> CmdResult {
         )));
     }
     let study = match &args.study {
+        Some(p) if super::stdin::is_stdin(p) => Study::from_stdin(p).map_err(study_error)?,
         Some(p) => Study::load(p).map_err(study_error)?,
         None => Study::embedded_default(),
     };

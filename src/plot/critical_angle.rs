@@ -13,8 +13,25 @@ use serde::{Deserialize, Serialize};
 pub struct CriticalCurve {
     /// Series name (e.g. "ogive (model)").
     pub nose: String,
-    /// (velocity m/s, critical obliquity deg), sorted by velocity.
+    /// (velocity m/s, critical obliquity deg), sorted by velocity: dense enough to draw smooth.
     pub points: Vec<(f64, f64)>,
+    /// Velocities (m/s) that carry the curve's marker, the ones the study asked for; empty marks
+    /// every point.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub marked_m_s: Vec<f64>,
+}
+
+impl CriticalCurve {
+    /// The points that carry a marker.
+    fn marked(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.points.iter().copied().filter(|&(v, _)| {
+            self.marked_m_s.is_empty()
+                || self
+                    .marked_m_s
+                    .iter()
+                    .any(|&m| (m - v).abs() <= 1e-9 * m.abs().max(1.0))
+        })
+    }
 }
 
 /// A published range of the critical angle at one velocity.
@@ -149,9 +166,8 @@ pub fn critical_angle_svg(
                     )
             });
             chart.draw_series(
-                c.points
-                    .iter()
-                    .map(|&p| EmptyElement::at(p) + Polygon::new(marker.clone(), col.filled())),
+                c.marked()
+                    .map(|p| EmptyElement::at(p) + Polygon::new(marker.clone(), col.filled())),
             )?;
         }
         let mut first_range = true;
@@ -201,6 +217,7 @@ mod tests {
         let curves = vec![CriticalCurve {
             nose: "ogive (model)".into(),
             points: vec![(800.0, 58.0), (900.0, 62.0), (1000.0, 67.0)],
+            marked_m_s: Vec::new(),
         }];
         let ranges = vec![PaperRange {
             nose: "ogive".into(),

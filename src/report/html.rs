@@ -122,20 +122,8 @@ impl Exporter for Html {
         for t in &r.tables {
             table_html(t, &mut o);
         }
-        for a in &rep.anova {
-            // Notes already listed among the warnings are not repeated.
-            if !a.pooling_note.is_empty()
-                && !rep
-                    .warnings
-                    .iter()
-                    .any(|w| a.pooling_note.contains(w.as_str()))
-            {
-                o.push_str(&format!(
-                    "<p>{}: {}</p>\n",
-                    escape(&a.title),
-                    escape(&a.pooling_note)
-                ));
-            }
+        for (title, note) in super::markdown::pooling_notes(rep) {
+            o.push_str(&format!("<p>{}: {}</p>\n", escape(title), escape(note)));
         }
         o.push_str("<h2>How this run was made</h2>\n<table class=\"meta\">\n");
         for (k, v) in super::markdown::run_facts(rep) {

@@ -58,6 +58,22 @@ fn link_destination(file: &str) -> String {
     o
 }
 
+/// The ANOVA sections' pooling notes as (section title, note), leaving out a note the warnings
+/// already hold, so the page does not say it twice.
+pub(super) fn pooling_notes(rep: &Report) -> Vec<(&str, &str)> {
+    rep.anova
+        .iter()
+        .filter(|a| {
+            !a.pooling_note.is_empty()
+                && !rep
+                    .warnings
+                    .iter()
+                    .any(|w| a.pooling_note.contains(w.as_str()))
+        })
+        .map(|a| (a.title.as_str(), a.pooling_note.as_str()))
+        .collect()
+}
+
 /// The facts of how the run was made, as (name, value) pairs.
 pub(super) fn run_facts(r: &Report) -> Vec<(String, String)> {
     let i = &r.run;
@@ -137,20 +153,8 @@ impl Exporter for Markdown {
         for t in &r.tables {
             table_md(t, &mut o);
         }
-        for a in &rep.anova {
-            // Notes already listed among the warnings are not repeated.
-            if !a.pooling_note.is_empty()
-                && !rep
-                    .warnings
-                    .iter()
-                    .any(|w| a.pooling_note.contains(w.as_str()))
-            {
-                o.push_str(&format!(
-                    "{}: {}\n\n",
-                    text(&a.title),
-                    text(&a.pooling_note)
-                ));
-            }
+        for (title, note) in pooling_notes(rep) {
+            o.push_str(&format!("{}: {}\n\n", text(title), text(note)));
         }
         o.push_str("## How this run was made\n\n| | |\n|---|---|\n");
         for (k, v) in run_facts(rep) {

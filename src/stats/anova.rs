@@ -102,10 +102,12 @@ pub struct AnovaRow {
     pub f: Option<f64>,
     /// p-value of F (null where undefined).
     pub p: Option<f64>,
-    /// Percent contribution 100 SS / SST.
+    /// Percent contribution 100 SS / SST (`contribution_pct` in JSON, as in every report).
+    #[serde(rename = "contribution_pct")]
     pub percent: f64,
     /// Taguchi's pure percent contribution 100 max(SS - df MSe, 0) / SST (error row: the
-    /// remainder, so the column sums to 100).
+    /// remainder, so the column sums to 100; `pure_contribution_pct` in JSON).
+    #[serde(rename = "pure_contribution_pct")]
     pub percent_pure: Option<f64>,
     /// Partial eta squared SS / (SS + SSE) (null for Error and Total, or with no error df).
     pub partial_eta_sq: Option<f64>,

@@ -41,6 +41,8 @@ pub mod decimal;
 pub mod diagnostics;
 pub mod factor;
 pub mod factorial;
+#[cfg(test)]
+pub(crate) mod fixtures;
 pub mod lenth;
 pub mod lsmeans;
 pub mod qr;

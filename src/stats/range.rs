@@ -357,15 +357,7 @@ mod tests {
         // Results of Table 6 (paper): 51 57 63 53 59 67 65 68 69 in L9 order. Correct sums per
         // issue 3: nose 171/179/202 (as printed), material 169/184/199, velocity 186/179/187
         // (the paper prints 172/181/199 and 179/183/190).
-        let a = ["1", "1", "1", "2", "2", "2", "3", "3", "3"];
-        let b = ["1", "2", "3", "1", "2", "3", "1", "2", "3"];
-        let c = ["1", "2", "3", "2", "3", "1", "3", "1", "2"];
-        let y = [51.0, 57.0, 63.0, 53.0, 59.0, 67.0, 65.0, 68.0, 69.0];
-        let f = vec![
-            FactorColumn::from_labels("nose", a),
-            FactorColumn::from_labels("material", b),
-            FactorColumn::from_labels("velocity", c),
-        ];
+        let (f, y) = crate::stats::fixtures::table6_l9();
         let r = analyse(&f, &y, RangeOptions::default()).unwrap();
         assert_eq!(r.factors[0].sums, vec![171.0, 179.0, 202.0]);
         assert_eq!(r.factors[1].sums, vec![169.0, 184.0, 199.0]);

@@ -113,7 +113,8 @@ pub struct Fit {
     pub adj_r_squared: f64,
     /// Overall F statistic.
     pub f: f64,
-    /// p-value of the overall F.
+    /// p-value of the overall F (`p` in JSON, beside `f`, as every F and p pair is named).
+    #[serde(rename = "p")]
     pub f_p: f64,
     /// Regression sum of squares (uncentred without an intercept).
     pub ss_regression: f64,

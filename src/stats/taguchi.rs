@@ -84,7 +84,9 @@ pub struct ParetoBar {
 pub struct Pareto {
     /// How the effects were standardized, in words.
     pub method: String,
-    /// Error degrees of freedom of the reference distribution.
+    /// Degrees of freedom of the t reference line: the error df, or Lenth's m/3 for m contrasts,
+    /// which need not be whole (`t_df` in JSON, so that every `df` key stays an integer).
+    #[serde(rename = "t_df", alias = "df_error")]
     pub df_error: f64,
     /// The significance line.
     pub critical: f64,

@@ -70,8 +70,9 @@ pub fn add(study: &Study, rep: &mut Report, quiet: bool) -> Result<(), StudyErro
                 )
             })
             .collect::<Result<Vec<_>, _>>()?;
+        let velocities = curve_velocities(&c.velocities_m_s);
         let jobs: Vec<(usize, f64)> = (0..c.noses.len())
-            .flat_map(|i| c.velocities_m_s.iter().map(move |&v| (i, v)))
+            .flat_map(|i| velocities.iter().map(move |&v| (i, v)))
             .collect();
         let bar = Progress::new(jobs.len() as u64, "critical-angle curves", quiet);
         let res: Vec<Result<Option<f64>, StudyError>> = jobs
@@ -91,16 +92,27 @@ pub fn add(study: &Study, rep: &mut Report, quiet: bool) -> Result<(), StudyErro
             .map(|n| CriticalCurve {
                 nose: format!("{n} (model)"),
                 points: Vec::new(),
+                marked_m_s: c.velocities_m_s.clone(),
             })
             .collect();
+        let mut missing: Vec<Vec<f64>> = vec![Vec::new(); c.noses.len()];
         for (&(i, v), r) in jobs.iter().zip(res) {
             match r? {
                 Some(a) => curves[i].points.push((v, a)),
-                None => rep.warnings.push(format!(
-                    "model: {} at {v} m/s ricochets at no scanned obliquity; left out of the curve",
-                    c.noses[i]
-                )),
+                None => missing[i].push(v),
             }
+        }
+        for (nose, vs) in c
+            .noses
+            .iter()
+            .zip(&missing)
+            .filter(|(_, vs)| !vs.is_empty())
+        {
+            let list: Vec<String> = vs.iter().map(|v| crate::report::fmt_num(*v)).collect();
+            rep.warnings.push(format!(
+                "model: {nose} at {} m/s ricochets at no scanned obliquity; left out of the curve",
+                list.join(", ")
+            ));
         }
         curves.retain(|k| !k.points.is_empty());
         let ranges = match &c.ranges {
@@ -196,4 +208,41 @@ fn read_points(study: &Study, file: &str) -> Result<Vec<PaperPoint>, StudyError>
             })
         })
         .collect()
+}
+
+/// Points per curve between the slowest and fastest velocity asked for, so that the drawn line
+/// follows the model instead of joining the study's few velocities by straight segments.
+const CURVE_SAMPLES: usize = 21;
+
+/// The velocities a critical-angle curve is computed at: the ones asked for, and an even grid of
+/// [`CURVE_SAMPLES`] over their span, sorted, without repeats.
+fn curve_velocities(asked_m_s: &[f64]) -> Vec<f64> {
+    let lo = asked_m_s.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = asked_m_s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut all: Vec<f64> = asked_m_s.to_vec();
+    if lo < hi {
+        let step = (hi - lo) / (CURVE_SAMPLES - 1) as f64;
+        all.extend((1..CURVE_SAMPLES - 1).map(|k| lo + step * k as f64));
+    }
+    all.sort_by(f64::total_cmp);
+    all.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1.0));
+    all
+}
+
+#[cfg(test)]
+mod curve_tests {
+    use super::curve_velocities;
+
+    #[test]
+    fn curve_velocities_keep_the_asked_ones_and_fill_the_span() {
+        let v = curve_velocities(&[1000.0, 800.0, 850.0, 900.0, 950.0]);
+        // 21 even points over 800-1000 are every 10 m/s, which hold the five asked for.
+        assert_eq!(v.len(), 21);
+        assert_eq!(v[0], 800.0);
+        assert_eq!(v[20], 1000.0);
+        assert!(v.windows(2).all(|w| (w[1] - w[0] - 10.0).abs() < 1e-9));
+        assert_eq!(curve_velocities(&[900.0]), vec![900.0]);
+        // An asked velocity off the grid is kept: 19 interior grid points, 800, 803 and 1000.
+        assert_eq!(curve_velocities(&[800.0, 1000.0, 803.0]).len(), 22);
+    }
 }

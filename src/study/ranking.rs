@@ -332,7 +332,6 @@ pub(crate) fn weak_fit_note(reg: &RegressionSection) -> String {
 mod tests {
     use super::*;
     use crate::stats::anova;
-    use crate::stats::factor::FactorColumn;
 
     /// The paper's Table 6 (Xue, Shen & Wang 2016): L9 results 51 57 63 53 59 67 65 68 69 with
     /// velocity pooled. Hand check of the rule: SS nose = (171^2+179^2+202^2)/3 - 552^2/9 =
@@ -343,15 +342,7 @@ mod tests {
     /// not significant, so nose and material are tied.
     #[test]
     fn table6_nose_and_material_are_significant_and_tied() {
-        let a = ["1", "1", "1", "2", "2", "2", "3", "3", "3"];
-        let b = ["1", "2", "3", "1", "2", "3", "1", "2", "3"];
-        let c = ["1", "2", "3", "2", "3", "1", "3", "1", "2"];
-        let y = [51.0, 57.0, 63.0, 53.0, 59.0, 67.0, 65.0, 68.0, 69.0];
-        let f = vec![
-            FactorColumn::from_labels("nose", a),
-            FactorColumn::from_labels("material", b),
-            FactorColumn::from_labels("velocity", c),
-        ];
+        let (f, y) = crate::stats::fixtures::table6_l9();
         let base = anova::analyse(&f, &y, &Default::default()).unwrap();
         let pooled = anova::analyse(
             &f,
