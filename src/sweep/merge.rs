@@ -204,6 +204,12 @@ fn u64s(df: &DataFrame, name: &str) -> Result<Vec<u64>, SweepError> {
         .collect())
 }
 
+/// A Float64 column's values, absent ones `None`.
+fn opt_f64s(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, SweepError> {
+    let c = df.column(name).map_err(polars_err)?;
+    Ok(c.f64().map_err(polars_err)?.iter().collect())
+}
+
 fn scan_sorted(metas: &[PartMeta], keep: Keep) -> Result<DataFrame, SweepError> {
     let paths: Vec<PlRefPath> = metas
         .iter()
@@ -266,21 +272,11 @@ fn summaries(df: &DataFrame, sweep: &Sweep) -> Result<Vec<CellSummary>, SweepErr
                 .iter()
                 .map(|v| v == Some(true))
                 .collect();
-            let depth: Vec<f64> = df
-                .column("depth_m")
-                .map_err(polars_err)?
-                .f64()
-                .map_err(polars_err)?
-                .iter()
+            let depth: Vec<f64> = opt_f64s(df, "depth_m")?
+                .into_iter()
                 .map(|v| v.unwrap_or(f64::NAN))
                 .collect();
-            let angle: Vec<Option<f64>> = df
-                .column("exit_angle_deg")
-                .map_err(polars_err)?
-                .f64()
-                .map_err(polars_err)?
-                .iter()
-                .collect();
+            let angle = opt_f64s(df, "exit_angle_deg")?;
             let s = sweep.samples as usize;
             Ok((0..ric.len() / s.max(1))
                 .map(|c| {
@@ -293,21 +289,11 @@ fn summaries(df: &DataFrame, sweep: &Sweep) -> Result<Vec<CellSummary>, SweepErr
             let n = u64s(df, "n_samples")?;
             let r = u64s(df, "n_ricochet")?;
             let ne = u64s(df, "n_exit_angle")?;
-            let md: Vec<f64> = df
-                .column("mean_depth_m")
-                .map_err(polars_err)?
-                .f64()
-                .map_err(polars_err)?
-                .iter()
+            let md: Vec<f64> = opt_f64s(df, "mean_depth_m")?
+                .into_iter()
                 .map(|v| v.unwrap_or(f64::NAN))
                 .collect();
-            let ma: Vec<Option<f64>> = df
-                .column("mean_exit_angle_deg")
-                .map_err(polars_err)?
-                .f64()
-                .map_err(polars_err)?
-                .iter()
-                .collect();
+            let ma = opt_f64s(df, "mean_exit_angle_deg")?;
             Ok((0..n.len())
                 .map(|i| CellSummary {
                     n_samples: n[i],
