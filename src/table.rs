@@ -177,6 +177,37 @@ enum FileBytes {
     Mapped(memmap2::Mmap),
 }
 
+impl FileBytes {
+    /// Gives the pages of `start..end` back to the kernel when the bytes are a mapping, so that
+    /// a file read once from start to end does not stay in the process's resident memory
+    /// (`madvise(MADV_DONTNEED)`; the pages stay in the page cache, and a later read of the
+    /// range maps them again with the same bytes). Owned bytes are left as they are.
+    fn release(&self, start: usize, end: usize) {
+        if let FileBytes::Mapped(map) = self {
+            let end = end.min(map.len());
+            if start < end {
+                // SAFETY: the map is a read-only shared mapping of a file: dropping its pages
+                // changes no byte a reader sees (the next access faults the same file bytes
+                // back in). A failure only leaves the pages resident, so it is ignored.
+                let _ = unsafe {
+                    map.unchecked_advise_range(
+                        memmap2::UncheckedAdvice::DontNeed,
+                        start,
+                        end - start,
+                    )
+                };
+            }
+        }
+    }
+
+    /// Tells the kernel the bytes will be read from start to end (more read-ahead).
+    fn sequential(&self) {
+        if let FileBytes::Mapped(map) = self {
+            let _ = map.advise(memmap2::Advice::Sequential);
+        }
+    }
+}
+
 impl AsRef<[u8]> for FileBytes {
     fn as_ref(&self) -> &[u8] {
         match self {
@@ -773,6 +804,7 @@ impl ChunkedTable {
                 data_line,
             } => {
                 let b = bytes.as_ref();
+                bytes.sequential();
                 let (mut pos, mut line, mut rows) = (*data_start, *data_line, 0usize);
                 while pos < b.len() {
                     let (start, start_line) = (pos, line);
@@ -788,6 +820,9 @@ impl ChunkedTable {
                     text.extend_from_slice(header);
                     text.push(b'\n');
                     text.extend_from_slice(piece);
+                    // The chunk is copied: its mapped pages need not stay resident (else the
+                    // whole file would count in the process's memory by the end of a walk).
+                    bytes.release(start, pos);
                     let first_line = start_line - header_lines;
                     match read_csv_bytes_at(
                         &self.path,

@@ -237,3 +237,109 @@ fn critical_angle_data_in_chunks_matches_and_finds_ids_across_chunks() {
         "one shot fewer than without the repeat"
     );
 }
+
+/// An unbalanced factorial file with what the streamed reader must see across chunks: numeric
+/// levels written two ways (`800` and `800.0` are one level) and out of order, text levels in
+/// first-seen order, a comment and a blank line mid-file, responses with many digits.
+fn factorial_file(dir: &Path) -> PathBuf {
+    let mut text = String::from("# made for tests/stream_cli.rs\nnose,velocity,y1,y2\n");
+    let noses = ["ogive", "flat", "conical"];
+    let velocities = ["900", "800", "1000", "800.0"];
+    for i in 0..40usize {
+        if i == 17 {
+            text.push_str("# a note\n\n");
+        }
+        // Fixed pseudo-random responses: 60 + a nose and velocity effect + a wobble.
+        let nose = noses[(i * 7 + i / 5) % 3];
+        let velocity = velocities[(i * 3 + i / 7) % 4];
+        let y1 = 60.0 + (i % 3) as f64 * 1.25 + ((i * 37) % 11) as f64 * 0.0173;
+        let y2 = 59.5 + ((i * 13) % 7) as f64 * 0.311;
+        text.push_str(&format!("{nose},{velocity},{y1:.4},{y2:.3}\n"));
+    }
+    common::write(dir, "factorial.csv", &text)
+}
+
+/// The JSON of `args` without its `diagnostics` key.
+fn json_without_diagnostics(args: &[&str]) -> serde_json::Value {
+    let (code, out, err) = run(args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    let mut v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    v.as_object_mut().unwrap().remove("diagnostics");
+    v
+}
+
+#[test]
+fn anova_streamed_into_cells_matches_the_whole_file_reader() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = factorial_file(dir.path());
+    let table6 = repo("datasets/paper_table6_l9.csv");
+    let cases: Vec<Vec<&str>> = vec![
+        vec![s(&file), "--response", "y1", "--factors", "nose,velocity"],
+        vec![
+            s(&file),
+            "--response",
+            "y1,y2",
+            "--factors",
+            "velocity,nose",
+            "--interaction",
+            "nose:velocity",
+            "--ss-type",
+            "III",
+            "--compare",
+            "nose",
+            "--optimum",
+        ],
+        vec![
+            s(&file),
+            "--response",
+            "y2",
+            "--factors",
+            "nose,velocity",
+            "--levels",
+            "nose=conical,flat,ogive",
+            "--ss-type",
+            "II",
+            "--pool-auto",
+        ],
+        vec![s(&file), "--response", "y1", "--factors", "nose"],
+        vec![
+            s(&table6),
+            "--response",
+            "ricochet_angle_deg",
+            "--factors",
+            "nose,material,velocity_m_s",
+            "--pool",
+            "velocity_m_s",
+            "--compare",
+            "material",
+        ],
+    ];
+    for case in &cases {
+        let mut args = vec!["anova"];
+        args.extend(case);
+        // The whole-file reader (taken with --diagnostics) and the cells give the same report,
+        // in every format and at every chunk size.
+        let mut json = args.clone();
+        json.extend(["--format", "json"]);
+        let streamed = json_without_diagnostics(&json);
+        let mut whole = json.clone();
+        whole.push("--diagnostics");
+        assert_eq!(streamed, json_without_diagnostics(&whole), "{args:?}");
+        for format in ["table", "json", "csv"] {
+            let mut a = args.clone();
+            a.extend(["--format", format]);
+            same_in_chunks(&a, &[1, 2, 7]);
+        }
+    }
+    // Errors name the same line at any chunk size (a factor's error before a response's).
+    let bad = common::write(
+        dir.path(),
+        "bad.csv",
+        "nose,y\nogive,1\nflat,x\nogive,3\n,4\n",
+    );
+    let args = ["anova", s(&bad), "--response", "y", "--factors", "nose"];
+    let (code, _, err) = run(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("line 5") && err.contains("'nose'"), "{err}");
+    same_in_chunks(&args, &[1, 2, 3]);
+}

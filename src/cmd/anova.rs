@@ -23,7 +23,8 @@
 //! CSV output holds numbers at full precision (shortest round-trip form) and leaves empty the
 //! cells with no value (the Error and Total rows' F and p).
 //!
-//! The file is read by the library's factorial reader ([`crate::stats::factorial`]); this file
+//! The file is read by the library's factorial reader ([`crate::stats::factorial`]), straight
+//! into cells a chunk of rows at a time (every observation only with `--diagnostics`); this file
 //! also holds the printing helpers shared by `range`, `regress` and `audit`.
 
 use super::grid::print_grid;
@@ -31,6 +32,7 @@ use super::{print_json, CliError, CmdResult, Format};
 use crate::stats::anova::{AnovaOptions, AnovaTable, SsType};
 use crate::stats::anova_run::{self, AnovaReport, AnovaRequest};
 use crate::stats::comparisons::Method;
+use crate::stats::factorial::stream::{read_cells, CELL_CHUNK_ROWS};
 use crate::stats::factorial::{self, Factorial, FactorialError, FactorialRequest};
 use crate::stats::lsmeans::Optimum;
 use crate::stats::range::Goal;
@@ -88,6 +90,9 @@ pub struct AnovaArgs {
     /// Print the time of each phase (read, parse, fit) on stderr.
     #[arg(long)]
     pub timings: bool,
+    /// Rows of the file read at a time (the output does not depend on it).
+    #[arg(long, hide = true, default_value_t = CELL_CHUNK_ROWS)]
+    pub chunk_rows: usize,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -189,14 +194,33 @@ fn request(args: &AnovaArgs) -> AnovaRequest {
 /// Runs `anova`.
 pub fn run(args: AnovaArgs) -> CmdResult {
     let started = std::time::Instant::now();
-    let (_, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
-    let parsed_s = started.elapsed().as_secs_f64();
-    let report = anova_run::run(&data, &request(&args)).map_err(|e| stats_err(&args.data, e))?;
+    let (report, read_s, parsed_s) = if args.diagnostics {
+        // The diagnostics need every observation: the whole-file reader.
+        let (_, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
+        let parsed_s = started.elapsed().as_secs_f64();
+        let report = anova_run::run(&data, &request(&args));
+        (report, data.read_s, parsed_s)
+    } else {
+        // Otherwise the file streams into cells (memory of one chunk and the cells).
+        let factorial_request = FactorialRequest {
+            responses: args.response.clone(),
+            factors: args.factors.clone(),
+            levels: factorial::parse_level_specs(&args.levels)?,
+        };
+        let data = read_cells(&args.data, &factorial_request, args.chunk_rows)?;
+        let parsed_s = started.elapsed().as_secs_f64();
+        (
+            anova_run::run_cells(&data, &request(&args)),
+            data.read_s,
+            parsed_s,
+        )
+    };
+    let report = report.map_err(|e| stats_err(&args.data, e))?;
     if args.timings {
         eprintln!(
             "read {:.3} s, parse {:.3} s, fit {:.3} s",
-            data.read_s,
-            parsed_s - data.read_s,
+            read_s,
+            parsed_s - read_s,
             started.elapsed().as_secs_f64() - parsed_s
         );
     }

@@ -78,7 +78,8 @@ pub fn run(args: SummaryArgs) -> CmdResult {
     } else {
         args.by.clone()
     };
-    // The good shots stream by once: their group columns and (charge, velocity) are kept.
+    // The good shots stream by twice: the groups' sums and (charge, velocity) for the
+    // regression, then the deviations from the group means.
     let mut columns = SummaryColumns::new(first, &by).map_err(super::velocity::data_err)?;
     let has_charge = first.number_column("charge_g").is_some();
     let (mut charge_g, mut velocity_m_s) = (Vec::new(), Vec::new());
@@ -90,7 +91,12 @@ pub fn run(args: SummaryArgs) -> CmdResult {
         }
         Ok::<(), CliError>(())
     })?;
-    let groups = columns.summarise().map_err(super::velocity::data_err)?;
+    let mut deviations = columns.deviations();
+    for_each_good(&sc.reader, &sc.options, &sc.screened, &mut |log, s| {
+        deviations.push(log, s);
+        Ok::<(), CliError>(())
+    })?;
+    let groups = deviations.finish();
     let regression = has_charge.then(|| {
         charge_regression_xy(
             &charge_g,

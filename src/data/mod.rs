@@ -4,7 +4,8 @@
 //! uncertainties and the drag extrapolation to the target face ([`velocity`]), the checks that
 //! reject a record with a reason ([`checks`], [`process`]) and the rejects file ([`rejects`]),
 //! the one reading of a shot outcome ([`outcome`]) and of the log options ([`settings`]),
-//! per-condition summaries ([`summary`]), binary-outcome (ricochet / no ricochet) maximum-likelihood
+//! per-condition summaries ([`summary`]), logs of any length in chunks ([`stream`], with the
+//! duplicate-id check in bounded memory, [`spill`]), binary-outcome (ricochet / no ricochet) maximum-likelihood
 //! fits ([`binary`]) and the matching of shots to design rows ([`join`]). It reads files through
 //! [`crate::table`]; it does not know the statistics of the design (range analysis, ANOVA) that
 //! consume its per-row responses.
@@ -17,6 +18,7 @@ pub mod process;
 pub mod rejects;
 pub mod schema;
 pub mod settings;
+pub mod spill;
 pub mod stream;
 pub mod summary;
 pub mod velocity;

@@ -1,9 +1,11 @@
 //! The velocity pipeline over a log of any length, in chunks of rows: the memory of one chunk
-//! (plus eight bytes per shot id for the duplicate check) instead of the whole log.
+//! (the duplicate-id check sorts its id hashes in runs on disk, [`super::spill`]) instead of the
+//! whole log.
 //!
 //! This module owns reading a log chunk by chunk ([`LogReader`]) and running the checks of
 //! [`super::process`] over it in three passes, each a walk over the chunks:
-//! 1. the whole-file accumulators: a hash of every shot id (ids seen twice become candidates)
+//! 1. the whole-file accumulators: a hash of every shot id (ids seen twice become candidates;
+//!    the hashes are sorted in bounded runs, spilled to a temporary file past 2^20 of them)
 //!    and, per lot (nose, material), a count of each distinct mass, which gives the lot's median
 //!    exactly as sorting every mass would;
 //! 2. the census ([`screen`]): every row's checks and the whole-file reasons, the candidate ids
@@ -21,6 +23,7 @@ use super::join::level_key;
 use super::outcome::log_outcome_warnings;
 use super::process::{check_row, GoodShot, Reject, RowOutcome, VelocityOptions};
 use super::schema::{self, Cell, ColumnMap, LogColumns, ShotLog};
+use super::spill::{RepeatedHashes, MAX_RUN};
 use super::DataError;
 use crate::table::{ChunkedTable, Table, TextColumn};
 use polars::prelude::{PlHashMap, PlHashSet, PlRandomState};
@@ -223,12 +226,17 @@ struct FileFacts {
 fn file_facts(reader: &LogReader, options: &VelocityOptions) -> Result<FileFacts, DataError> {
     use std::hash::BuildHasher;
     let hasher = PlRandomState::default();
-    let mut hashes: Vec<u64> = Vec::new();
+    let mut hashes = RepeatedHashes::new(reader.chunk_rows.saturating_mul(4).min(MAX_RUN));
+    let mut spill_error: Option<crate::io::IoError> = None;
     let mut codes = LotCodes::default();
     let mut lots: PlHashMap<(u32, u32), Lot> = PlHashMap::default();
     reader.for_each_check_chunk(&mut |c, _| {
         let rows = c.shot_id.len();
-        hashes.extend(c.shot_id.iter().flatten().map(|id| hasher.hash_one(id)));
+        for id in c.shot_id.iter().flatten() {
+            if spill_error.is_none() {
+                spill_error = hashes.push(hasher.hash_one(id)).err();
+            }
+        }
         let Some(masses) = &c.mass_g else { return };
         let noses = LotCodes::codes(&mut codes.nose, c.nose.as_ref(), rows);
         let materials = LotCodes::codes(&mut codes.material, c.material.as_ref(), rows);
@@ -250,16 +258,10 @@ fn file_facts(reader: &LogReader, options: &VelocityOptions) -> Result<FileFacts
             lot.masses.entry(total_order_key(m)).or_insert((m, 0)).1 += 1;
         }
     })?;
-    {
-        use rayon::prelude::*;
-        hashes.par_sort_unstable();
+    if let Some(e) = spill_error {
+        return Err(e.into());
     }
-    let repeated: PlHashSet<u64> = hashes
-        .windows(2)
-        .filter(|w| w[0] == w[1])
-        .map(|w| w[0])
-        .collect();
-    drop(hashes);
+    let repeated = hashes.finish()?;
     let lots = lots
         .into_iter()
         .filter(|(_, lot)| lot.count >= options.checks.min_lot_size)

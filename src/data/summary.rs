@@ -1,12 +1,12 @@
 //! Per-condition summaries of good shots: count, mean, SD and CV of velocity, grouped by any
-//! columns of the log (charge, nose, material, ...), computed by a polars lazy group-by with an
-//! explicitly two-pass variance (the group mean first, then the sum of squared deviations).
+//! columns of the log (charge, nose, material, ...), gathered shot by shot into per-group
+//! compensated sums, with an explicitly two-pass variance (the group mean first, then the sum
+//! of squared deviations over a second walk of the same shots): memory holds the groups, not
+//! the shots.
 
 use super::process::GoodShot;
 use super::schema::ShotLog;
 use super::DataError;
-use crate::table::TextColumn;
-use polars::prelude::*;
 use serde::Serialize;
 
 /// The value of a grouping column in one group.
@@ -48,39 +48,113 @@ pub fn summarise(
     for s in shots {
         columns.push(log, s);
     }
-    columns.summarise()
+    let mut deviations = columns.deviations();
+    for s in shots {
+        deviations.push(log, s);
+    }
+    Ok(deviations.finish())
 }
 
-/// One `by` column of the good shots.
-#[derive(Debug)]
-enum KeyColumn {
-    /// A text column of the log.
-    Text(TextColumn),
-    /// A numeric column of the log.
-    Number(Vec<Option<f64>>),
+/// Neumaier's compensated sum (the statistics stage has the shared one; the data stage comes
+/// before it and does not reach into it for one running sum).
+#[derive(Debug, Clone, Copy, Default)]
+struct Sum {
+    sum: f64,
+    comp: f64,
 }
 
-/// The columns of the good shots that [`summarise`] groups, gathered shot by shot (from a
-/// whole log or from the chunks of a streamed one): the `by` values, the velocity and the
-/// impact velocity, a few bytes per shot.
+impl Sum {
+    fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        if self.sum.abs() >= x.abs() {
+            self.comp += (self.sum - t) + x;
+        } else {
+            self.comp += (x - t) + self.sum;
+        }
+        self.sum = t;
+    }
+
+    fn total(&self) -> f64 {
+        self.sum + self.comp
+    }
+}
+
+/// The value of one `by` column on one row, as a hashable, ordered key.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum Key {
+    /// A number by its bits (-0 as 0), or None for an empty cell.
+    Number(Option<u64>),
+    /// A text cell, or None for an empty one.
+    Text(Option<String>),
+}
+
+impl Key {
+    fn number(x: Option<f64>) -> Self {
+        Key::Number(x.map(|v| if v == 0.0 { 0.0f64 } else { v }.to_bits()))
+    }
+
+    /// Ascending, empty cells last (the order of the printed groups).
+    fn cmp(&self, other: &Key) -> std::cmp::Ordering {
+        use std::cmp::Ordering;
+        match (self, other) {
+            (Key::Number(a), Key::Number(b)) => match (a, b) {
+                (Some(a), Some(b)) => f64::from_bits(*a).total_cmp(&f64::from_bits(*b)),
+                (None, None) => Ordering::Equal,
+                (None, _) => Ordering::Greater,
+                (_, None) => Ordering::Less,
+            },
+            (Key::Text(a), Key::Text(b)) => match (a, b) {
+                (Some(a), Some(b)) => a.cmp(b),
+                (None, None) => Ordering::Equal,
+                (None, _) => Ordering::Greater,
+                (_, None) => Ordering::Less,
+            },
+            (Key::Number(_), Key::Text(_)) => Ordering::Less,
+            (Key::Text(_), Key::Number(_)) => Ordering::Greater,
+        }
+    }
+
+    fn value(&self) -> KeyValue {
+        match self {
+            Key::Number(b) => KeyValue::Number(b.map(f64::from_bits)),
+            Key::Text(t) => KeyValue::Text(t.clone()),
+        }
+    }
+}
+
+/// One group's running sums.
+#[derive(Debug, Clone, Default)]
+struct Group {
+    n: usize,
+    velocity: Sum,
+    impact: Sum,
+    n_impact: usize,
+    /// Second pass: squared deviations from the group mean, and the deviations themselves.
+    ss: Sum,
+    dev: Sum,
+}
+
+/// The good shots' groups, gathered shot by shot (from a whole log or from the chunks of a
+/// streamed one): per distinct combination of the `by` values a count and compensated sums of
+/// the velocity and impact velocity, so that memory holds the groups, not the shots. The SD is
+/// two-pass: [`SummaryColumns::deviations`] starts the second walk over the same shots.
 #[derive(Debug)]
 pub struct SummaryColumns {
     by: Vec<String>,
-    keys: Vec<KeyColumn>,
-    velocity_m_s: Vec<f64>,
-    impact_m_s: Vec<Option<f64>>,
+    numeric: Vec<bool>,
+    groups: std::collections::HashMap<Vec<Key>, Group>,
 }
 
 impl SummaryColumns {
-    /// Empty columns for grouping by `by`; a name the log (`log`: any chunk of it) has no column
+    /// Empty groups for grouping by `by`; a name the log (`log`: any chunk of it) has no column
     /// for is an error listing the columns it has.
     pub fn new(log: &ShotLog, by: &[String]) -> Result<Self, DataError> {
-        let mut keys = Vec::new();
+        let mut numeric = Vec::new();
         for name in by {
             if log.text_column(name).is_some() {
-                keys.push(KeyColumn::Text(TextColumn::default()));
+                numeric.push(false);
             } else if log.number_column(name).is_some() {
-                keys.push(KeyColumn::Number(Vec::new()));
+                numeric.push(true);
             } else {
                 return Err(DataError::Schema {
                     path: log.path.clone(),
@@ -98,128 +172,92 @@ impl SummaryColumns {
         }
         Ok(Self {
             by: by.to_vec(),
-            keys,
-            velocity_m_s: Vec::new(),
-            impact_m_s: Vec::new(),
+            numeric,
+            groups: std::collections::HashMap::new(),
         })
     }
 
-    /// Adds one good shot (`shot.row` indexes `log`).
-    pub fn push(&mut self, log: &ShotLog, shot: &GoodShot) {
-        for (name, key) in self.by.iter().zip(&mut self.keys) {
-            match key {
-                KeyColumn::Text(c) => c.push(log.text_at(name, shot.row)),
-                KeyColumn::Number(c) => c.push(log.number(name, shot.row)),
-            }
-        }
-        self.velocity_m_s.push(shot.velocity_m_s);
-        self.impact_m_s.push(shot.impact_velocity_m_s);
+    fn key(&self, log: &ShotLog, shot: &GoodShot) -> Vec<Key> {
+        self.by
+            .iter()
+            .zip(&self.numeric)
+            .map(|(name, &num)| {
+                if num {
+                    Key::number(log.number(name, shot.row))
+                } else {
+                    Key::Text(log.text_at(name, shot.row).map(str::to_string))
+                }
+            })
+            .collect()
     }
 
-    /// The summary of every group, in the order of the `by` values (nulls last).
-    pub fn summarise(self) -> Result<Vec<GroupSummary>, DataError> {
-        let by = self.by;
-        let n_rows = self.velocity_m_s.len();
-        let mut columns: Vec<Column> = Vec::new();
-        let mut numeric = Vec::new();
-        for (name, key) in by.iter().zip(self.keys) {
-            match key {
-                KeyColumn::Text(c) => {
-                    let values: Vec<Option<&str>> = c.iter().collect();
-                    columns.push(Column::new(name.as_str().into(), values));
-                    numeric.push(false);
-                }
-                KeyColumn::Number(values) => {
-                    columns.push(Column::new(name.as_str().into(), values));
-                    numeric.push(true);
-                }
-            }
+    /// Adds one good shot (`shot.row` indexes `log`): first pass.
+    pub fn push(&mut self, log: &ShotLog, shot: &GoodShot) {
+        let key = self.key(log, shot);
+        let g = self.groups.entry(key).or_default();
+        g.n += 1;
+        g.velocity.add(shot.velocity_m_s);
+        if let Some(v) = shot.impact_velocity_m_s {
+            g.impact.add(v);
+            g.n_impact += 1;
         }
-        let group_names: Vec<String> = if by.is_empty() {
-            columns.push(Column::new("all".into(), vec!["all"; n_rows]));
-            vec!["all".to_string()]
-        } else {
-            by.to_vec()
-        };
-        columns.push(Column::new("velocity_m_s".into(), self.velocity_m_s));
-        columns.push(Column::new("impact_m_s".into(), self.impact_m_s));
-        group(
-            DataFrame::new(n_rows, columns)?,
-            &by,
-            &group_names,
-            &numeric,
-        )
+    }
+
+    /// The second pass, over the same shots in any order: their deviations from the group means.
+    pub fn deviations(self) -> SummaryDeviations {
+        SummaryDeviations { columns: self }
     }
 }
 
-/// The polars group-by of the gathered columns, and its result as [`GroupSummary`]s.
-fn group(
-    frame: DataFrame,
-    by: &[String],
-    group_names: &[String],
-    numeric: &[bool],
-) -> Result<Vec<GroupSummary>, DataError> {
-    let v = || col("velocity_m_s");
-    let deviation = || v() - v().mean();
-    let keys: Vec<Expr> = group_names.iter().map(|n| col(n.as_str())).collect();
-    let sort_by: Vec<PlSmallStr> = group_names
-        .iter()
-        .map(|n| PlSmallStr::from(n.as_str()))
-        .collect();
-    let out = frame
-        .lazy()
-        .group_by(keys)
-        .agg([
-            len().cast(DataType::Float64).alias("n"),
-            v().mean().alias("mean"),
-            (deviation() * deviation()).sum().alias("ss"),
-            col("impact_m_s").mean().alias("impact_mean"),
-        ])
-        .sort(
-            sort_by,
-            SortMultipleOptions::default().with_nulls_last(true),
-        )
-        .collect()?;
-    let f64s = |name: &str| -> Result<Vec<Option<f64>>, DataError> {
-        Ok(out
-            .column(name)?
-            .cast(&DataType::Float64)?
-            .f64()?
-            .iter()
-            .collect())
-    };
-    let (n, mean, ss, impact) = (f64s("n")?, f64s("mean")?, f64s("ss")?, f64s("impact_mean")?);
-    let mut key_columns: Vec<Vec<KeyValue>> = Vec::new();
-    for (name, &is_num) in by.iter().zip(numeric) {
-        let c = out.column(name)?;
-        key_columns.push(if is_num {
-            c.f64()?.iter().map(KeyValue::Number).collect()
-        } else {
-            c.str()?
-                .iter()
-                .map(|s| KeyValue::Text(s.map(String::from)))
-                .collect()
-        });
+/// The second pass of [`SummaryColumns`].
+#[derive(Debug)]
+pub struct SummaryDeviations {
+    columns: SummaryColumns,
+}
+
+impl SummaryDeviations {
+    /// Adds the deviation of one good shot from its group's mean.
+    pub fn push(&mut self, log: &ShotLog, shot: &GoodShot) {
+        let key = self.columns.key(log, shot);
+        if let Some(g) = self.columns.groups.get_mut(&key) {
+            let e = shot.velocity_m_s - g.velocity.total() / g.n as f64;
+            g.ss.add(e * e);
+            g.dev.add(e);
+        }
     }
-    let mut groups = Vec::with_capacity(out.height());
-    for g in 0..out.height() {
-        let count = n[g].unwrap_or(0.0) as usize;
-        let m = mean[g].unwrap_or(f64::NAN);
-        let sd = (count > 1).then(|| (ss[g].unwrap_or(0.0) / (count as f64 - 1.0)).sqrt());
-        groups.push(GroupSummary {
-            keys: by
-                .iter()
-                .cloned()
-                .zip(key_columns.iter().map(|c| c[g].clone()))
-                .collect(),
-            n: count,
-            mean_velocity_m_s: m,
-            sd_velocity_m_s: sd,
-            cv_percent: sd.map(|s| 100.0 * s / m),
-            mean_impact_velocity_m_s: impact[g],
+
+    /// The summary of every group, in the order of the `by` values (ascending, empty cells
+    /// last).
+    pub fn finish(self) -> Vec<GroupSummary> {
+        let SummaryColumns { by, groups, .. } = self.columns;
+        let mut groups: Vec<(Vec<Key>, Group)> = groups.into_iter().collect();
+        groups.sort_by(|(a, _), (b, _)| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| x.cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
         });
+        groups
+            .into_iter()
+            .map(|(key, g)| {
+                let n = g.n as f64;
+                let m = g.velocity.total() / n;
+                // Two-pass sum of squares, corrected by the summed deviations.
+                let ss = (g.ss.total() - g.dev.total() * g.dev.total() / n).max(0.0);
+                let sd = (g.n > 1).then(|| (ss / (n - 1.0)).sqrt());
+                GroupSummary {
+                    keys: by.iter().cloned().zip(key.iter().map(Key::value)).collect(),
+                    n: g.n,
+                    mean_velocity_m_s: m,
+                    sd_velocity_m_s: sd,
+                    cv_percent: sd.map(|s| 100.0 * s / m),
+                    mean_impact_velocity_m_s: (g.n_impact > 0)
+                        .then(|| g.impact.total() / g.n_impact as f64),
+                }
+            })
+            .collect()
     }
-    Ok(groups)
 }
 
 #[cfg(test)]

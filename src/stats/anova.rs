@@ -195,90 +195,192 @@ pub fn cells(factors: &[FactorColumn], y: &[f64]) -> Result<Cells, StatsError> {
             )));
         }
     }
-    if n == 0 {
-        return Err(StatsError::TooFewObservations {
-            what: "ANOVA".into(),
-            needed: 2,
-            found: 0,
-        });
-    }
-    let mut strides = Vec::with_capacity(factors.len());
-    let mut total: u128 = 1;
-    for f in factors {
-        strides.push(total as u64);
-        total = total.saturating_mul(f.n_levels().max(1) as u128);
-    }
-    let dense = total <= (1 << 22);
-    let mut dense_map: Vec<u32> = if dense {
-        vec![u32::MAX; total as usize]
-    } else {
-        Vec::new()
-    };
-    let mut sparse_map: HashMap<u64, u32> = HashMap::new();
+    let n_levels: Vec<usize> = factors.iter().map(FactorColumn::n_levels).collect();
+    let mut sums = CellSums::new(&n_levels);
     let mut cell_of = vec![0u32; n];
-    let mut sums: Vec<NeumaierSum> = Vec::new();
-    let mut count: Vec<usize> = Vec::new();
-    let mut levels: Vec<Vec<usize>> = Vec::new();
+    let mut codes = vec![0usize; factors.len()];
     for i in 0..n {
-        let mut key = 0u64;
-        for (f, s) in factors.iter().zip(&strides) {
-            key += f.codes[i] as u64 * s;
+        for (c, f) in codes.iter_mut().zip(factors) {
+            *c = f.codes[i];
         }
-        let slot = if dense {
-            &mut dense_map[key as usize]
+        cell_of[i] = sums.add(&codes, y[i]);
+    }
+    let mut deviations = sums.deviations()?;
+    for i in 0..n {
+        deviations.add(cell_of[i], y[i]);
+    }
+    Ok(deviations.finish())
+}
+
+/// The first pass of [`cells`], observation by observation (so that a reader can feed it while
+/// a file streams): each level combination becomes a cell when first seen, and its responses
+/// are added by a compensated sum in the order they come.
+#[derive(Debug, Clone)]
+pub struct CellSums {
+    strides: Vec<u64>,
+    dense: bool,
+    dense_map: Vec<u32>,
+    sparse_map: HashMap<u64, u32>,
+    sums: Vec<NeumaierSum>,
+    count: Vec<usize>,
+    levels: Vec<Vec<usize>>,
+    n: usize,
+}
+
+impl CellSums {
+    /// No observation yet, for factors of these numbers of levels.
+    pub fn new(n_levels: &[usize]) -> Self {
+        let mut strides = Vec::with_capacity(n_levels.len());
+        let mut total: u128 = 1;
+        for &l in n_levels {
+            strides.push(total as u64);
+            total = total.saturating_mul(l.max(1) as u128);
+        }
+        let dense = total <= (1 << 22);
+        Self {
+            strides,
+            dense,
+            dense_map: if dense {
+                vec![u32::MAX; total as usize]
+            } else {
+                Vec::new()
+            },
+            sparse_map: HashMap::new(),
+            sums: Vec::new(),
+            count: Vec::new(),
+            levels: Vec::new(),
+            n: 0,
+        }
+    }
+
+    fn key(&self, codes: &[usize]) -> u64 {
+        codes
+            .iter()
+            .zip(&self.strides)
+            .map(|(&c, &s)| c as u64 * s)
+            .sum()
+    }
+
+    /// Adds one observation with these level codes (one per factor); returns its cell.
+    pub fn add(&mut self, codes: &[usize], y: f64) -> u32 {
+        let key = self.key(codes);
+        let slot = if self.dense {
+            &mut self.dense_map[key as usize]
         } else {
-            sparse_map.entry(key).or_insert(u32::MAX)
+            self.sparse_map.entry(key).or_insert(u32::MAX)
         };
         if *slot == u32::MAX {
-            *slot = sums.len() as u32;
-            sums.push(NeumaierSum::new());
-            count.push(0);
-            levels.push(factors.iter().map(|f| f.codes[i]).collect());
+            *slot = self.sums.len() as u32;
+            self.sums.push(NeumaierSum::new());
+            self.count.push(0);
+            self.levels.push(codes.to_vec());
         }
         let c = *slot as usize;
-        cell_of[i] = c as u32;
-        sums[c].add(y[i]);
-        count[c] += 1;
+        self.sums[c].add(y);
+        self.count[c] += 1;
+        self.n += 1;
+        c as u32
     }
-    let mean: Vec<f64> = sums
-        .iter()
-        .zip(&count)
-        .map(|(s, &k)| s.total() / k as f64)
-        .collect();
-    let mut ss: Vec<NeumaierSum> = vec![NeumaierSum::new(); mean.len()];
-    let mut dev: Vec<NeumaierSum> = vec![NeumaierSum::new(); mean.len()];
-    for i in 0..n {
-        let c = cell_of[i] as usize;
-        let e = y[i] - mean[c];
-        ss[c].add(e * e);
-        dev[c].add(e);
+
+    /// The cell of an observation with these codes (None for a combination never added).
+    pub fn cell_of(&self, codes: &[usize]) -> Option<u32> {
+        let key = self.key(codes);
+        let slot = if self.dense {
+            self.dense_map[key as usize]
+        } else {
+            *self.sparse_map.get(&key)?
+        };
+        (slot != u32::MAX).then_some(slot)
     }
-    let within: Vec<f64> = ss
-        .iter()
-        .zip(&dev)
-        .zip(&count)
-        .map(|((s, d), &k)| s.total() - d.total() * d.total() / k as f64)
-        .collect();
-    let mut g = NeumaierSum::new();
-    for (m, &k) in mean.iter().zip(&count) {
-        g.add(m * k as f64);
+
+    /// The cell means, and the second pass that sums each observation's deviation from its
+    /// cell mean.
+    pub fn deviations(self) -> Result<CellDeviations, StatsError> {
+        if self.n == 0 {
+            return Err(StatsError::TooFewObservations {
+                what: "ANOVA".into(),
+                needed: 2,
+                found: 0,
+            });
+        }
+        let mean: Vec<f64> = self
+            .sums
+            .iter()
+            .zip(&self.count)
+            .map(|(s, &k)| s.total() / k as f64)
+            .collect();
+        let cells = mean.len();
+        Ok(CellDeviations {
+            sums: self,
+            mean,
+            ss: vec![NeumaierSum::new(); cells],
+            dev: vec![NeumaierSum::new(); cells],
+        })
     }
-    let grand_mean = g.total() / n as f64;
-    let mut sst = NeumaierSum::new();
-    for ((m, &k), w) in mean.iter().zip(&count).zip(&within) {
-        let d = m - grand_mean;
-        sst.add(*w);
-        sst.add(k as f64 * d * d);
+}
+
+/// The second pass of [`cells`]: every observation's deviation from its cell mean, added in the
+/// order of the first pass.
+#[derive(Debug, Clone)]
+pub struct CellDeviations {
+    sums: CellSums,
+    mean: Vec<f64>,
+    ss: Vec<NeumaierSum>,
+    dev: Vec<NeumaierSum>,
+}
+
+impl CellDeviations {
+    /// The cell of an observation with these codes, as the first pass numbered it.
+    pub fn cell_of(&self, codes: &[usize]) -> Option<u32> {
+        self.sums.cell_of(codes)
     }
-    Ok(Cells {
-        levels,
-        count,
-        mean,
-        within,
-        grand_mean,
-        sst: sst.total(),
-        n,
-    })
+
+    /// Adds the deviation of an observation of cell `cell` (from [`CellSums::add`]).
+    pub fn add(&mut self, cell: u32, y: f64) {
+        let c = cell as usize;
+        let e = y - self.mean[c];
+        self.ss[c].add(e * e);
+        self.dev[c].add(e);
+    }
+
+    /// The cells: within-cell sums of squares (corrected by the summed deviations), the grand
+    /// mean and the total sum of squares.
+    pub fn finish(self) -> Cells {
+        let CellDeviations {
+            sums,
+            mean,
+            ss,
+            dev,
+        } = self;
+        let n = sums.n;
+        let count = sums.count;
+        let within: Vec<f64> = ss
+            .iter()
+            .zip(&dev)
+            .zip(&count)
+            .map(|((s, d), &k)| s.total() - d.total() * d.total() / k as f64)
+            .collect();
+        let mut g = NeumaierSum::new();
+        for (m, &k) in mean.iter().zip(&count) {
+            g.add(m * k as f64);
+        }
+        let grand_mean = g.total() / n as f64;
+        let mut sst = NeumaierSum::new();
+        for ((m, &k), w) in mean.iter().zip(&count).zip(&within) {
+            let d = m - grand_mean;
+            sst.add(*w);
+            sst.add(k as f64 * d * d);
+        }
+        Cells {
+            levels: sums.levels,
+            count,
+            mean,
+            within,
+            grand_mean,
+            sst: sst.total(),
+            n,
+        }
+    }
 }
 
 /// A model term: a main effect (one factor) or an interaction (several).
@@ -658,19 +760,41 @@ pub fn analyse(
 ) -> Result<AnovaTable, StatsError> {
     let terms = build_terms(factors, &options.interactions)?;
     let cells = cells(factors, y)?;
+    analyse_terms(factors, &terms, &cells, options)
+}
+
+/// Runs the ANOVA of data already reduced to cells ([`cells`], or a reader's
+/// [`CellSums`]): the result of [`analyse`] on the observations, bit for bit. Only the factors'
+/// names and levels are read (not their codes).
+pub fn analyse_cells(
+    factors: &[FactorColumn],
+    cells: &Cells,
+    options: &AnovaOptions,
+) -> Result<AnovaTable, StatsError> {
+    let terms = build_terms(factors, &options.interactions)?;
+    analyse_terms(factors, &terms, cells, options)
+}
+
+/// [`analyse`] after the terms are built and the cells formed.
+fn analyse_terms(
+    factors: &[FactorColumn],
+    terms: &[Term],
+    cells: &Cells,
+    options: &AnovaOptions,
+) -> Result<AnovaTable, StatsError> {
     if cells.sst == 0.0 {
         return Err(StatsError::Constant(
             "the response is constant (every observation has the same value): there is no variation to analyse".into(),
         ));
     }
     let mut active: Vec<usize> = (0..terms.len()).collect();
-    let mut pooling = pool_named(&terms, factors, &cells, &mut active, options)?;
-    let mut fitted = fit_terms(&active, &terms, factors, &cells, options.ss_type)?;
+    let mut pooling = pool_named(terms, factors, cells, &mut active, options)?;
+    let mut fitted = fit_terms(&active, terms, factors, cells, options.ss_type)?;
     if options.pool_auto {
         fitted = pool_automatic(
-            &terms,
+            terms,
             factors,
-            &cells,
+            cells,
             &mut active,
             &mut pooling,
             fitted,
@@ -678,9 +802,9 @@ pub fn analyse(
         )?;
     }
     Ok(assemble(
-        &terms,
+        terms,
         factors,
-        &cells,
+        cells,
         &active,
         fitted,
         pooling,

@@ -8,7 +8,9 @@
 
 use super::anova::{self, AnovaOptions, AnovaTable};
 use super::comparisons::{self, Comparison, Method};
+use super::decimal::Offset;
 use super::diagnostics::{self, Diagnostics};
+use super::factorial::stream::FactorialCells;
 use super::factorial::Factorial;
 use super::lsmeans::{LsMean, Optimum};
 use super::range::Goal;
@@ -63,56 +65,94 @@ pub struct AnovaReport {
 
 /// Runs the request on data read by the factorial reader.
 pub fn run(data: &Factorial, request: &AnovaRequest) -> Result<AnovaReport, StatsError> {
+    check_level(request)?;
+    let table = anova::analyse(&data.factors, &data.y, &request.options)?;
+    let first_seen = |name: &str| {
+        data.factors
+            .iter()
+            .find(|f| f.name == name)
+            .map(first_seen_order)
+            .unwrap_or_default()
+    };
+    let mut report = estimates(table, &data.offset, &data.notes, request, &first_seen)?;
+    if request.diagnostics {
+        let restore = |v: f64| data.offset.restore(v);
+        report.diagnostics = Some(diagnostics::factorial(
+            &report.table.model,
+            &data.factors,
+            &data.y,
+            &restore,
+            Some(&data.lines),
+        )?);
+    }
+    Ok(report)
+}
+
+/// Runs the request on a file reduced to cells by [`super::factorial::stream::read_cells`]:
+/// the report [`run`] gives on the same file, bit for bit. The per-observation diagnostics
+/// need the observations, so a request for them is refused (use [`run`]).
+pub fn run_cells(data: &FactorialCells, request: &AnovaRequest) -> Result<AnovaReport, StatsError> {
+    check_level(request)?;
+    if request.diagnostics {
+        return Err(StatsError::invalid(
+            "the diagnostics need every observation, which the cells do not keep",
+        ));
+    }
+    let table = anova::analyse_cells(&data.factors, &data.cells, &request.options)?;
+    let first_seen = |name: &str| {
+        data.factors
+            .iter()
+            .position(|f| f.name == name)
+            .map(|i| data.first_seen[i].clone())
+            .unwrap_or_default()
+    };
+    estimates(table, &data.offset, &data.notes, request, &first_seen)
+}
+
+fn check_level(request: &AnovaRequest) -> Result<(), StatsError> {
     if !(request.level > 0.0 && request.level < 1.0) {
         return Err(StatsError::invalid(format!(
             "confidence level {} is not between 0 and 1",
             request.level
         )));
     }
-    let mut table = anova::analyse(&data.factors, &data.y, &request.options)?;
-    table.grand_mean = data.offset.restore(table.grand_mean);
-    table.notes.splice(0..0, data.notes.iter().cloned());
-    let restore = |v: f64| data.offset.restore(v);
+    Ok(())
+}
+
+/// The table in the response's units, with the reader's notes first, and the estimates of the
+/// same fit (least-squares means, optimum, comparisons); `first_seen` gives a factor's level
+/// codes in the order they first appear in the data.
+fn estimates(
+    mut table: AnovaTable,
+    offset: &Offset,
+    reader_notes: &[String],
+    request: &AnovaRequest,
+    first_seen: &dyn Fn(&str) -> Vec<usize>,
+) -> Result<AnovaReport, StatsError> {
+    table.grand_mean = offset.restore(table.grand_mean);
+    table.notes.splice(0..0, reader_notes.iter().cloned());
+    let restore = |v: f64| offset.restore(v);
     let lsmeans = table.model.lsmeans(request.level, &restore)?;
     let optimum = match request.optimum {
         Some(goal) => Some(table.model.optimum(goal, request.level, &restore)?),
         None => None,
     };
     let comparisons = match &request.compare {
-        Some((name, method)) => {
-            let order = data
-                .factors
-                .iter()
-                .find(|f| &f.name == name)
-                .map(first_seen_order)
-                .unwrap_or_default();
-            Some(comparisons::compare(
-                &table.model,
-                name,
-                &order,
-                *method,
-                request.level,
-            )?)
-        }
-        None => None,
-    };
-    let diagnostics = if request.diagnostics {
-        Some(diagnostics::factorial(
+        Some((name, method)) => Some(comparisons::compare(
             &table.model,
-            &data.factors,
-            &data.y,
-            &restore,
-            Some(&data.lines),
-        )?)
-    } else {
-        None
+            name,
+            &first_seen(name),
+            *method,
+            request.level,
+        )?),
+        None => None,
     };
     Ok(AnovaReport {
         table,
         lsmeans,
         optimum,
         comparisons,
-        diagnostics,
+        diagnostics: None,
     })
 }
 

@@ -18,6 +18,11 @@
 //!   its line, a listed level without data an error naming the level.
 //!
 //! Errors ([`FactorialError`]) name the file and, where they apply, the line and column.
+//!
+//! [`stream::read_cells`] reads the same columns of a file of any length straight into the
+//! ANOVA's cells, a chunk of rows at a time, with the same levels, errors and bits.
+
+pub mod stream;
 
 use super::decimal::{Decimal, Offset};
 use super::factor::FactorColumn;
@@ -38,6 +43,9 @@ pub enum FactorialError {
     /// No factor column was named.
     #[error("--factors: name at least one factor column")]
     NoFactors,
+    /// No response column was named (the cells need one).
+    #[error("--response: name at least one response column")]
+    NoResponse,
     /// A factor named twice.
     #[error("--factors: '{0}' is listed twice; name each factor column once")]
     FactorTwice(String),
