@@ -15,6 +15,11 @@
 //! maximised over the slope with the curve forced through `(x_p, p)`. A side on which the profile
 //! never rises above the bound (the slope is not significant) is open (`None`).
 //!
+//! Shots at the same stimulus are one binomial cell (`k` events of `m`): every likelihood sum
+//! runs over the distinct stimuli, weighted by the counts, and not over the shots. The
+//! likelihood is the same function; a log with a few distinct obliquities and 10^6 shots costs
+//! a few dozen terms per evaluation (the profile interval needs thousands of evaluations).
+//!
 //! Used by `ricochet critical-angle --data` and meant for the planning stage's sequential tests.
 
 use super::DataError;
@@ -206,10 +211,57 @@ pub struct BinaryFit {
     pub bracket: Bracket,
     /// The estimate (None unless `separation` is `Overlap`).
     pub estimate: Option<Estimate>,
-    x: Vec<f64>,
-    y: Vec<bool>,
+    cells: Vec<Cell>,
     centre: f64,
     scale: f64,
+}
+
+/// The shots at one distinct stimulus: the stimulus and its counts of events and non-events.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cell {
+    x: f64,
+    events: f64,
+    non_events: f64,
+}
+
+/// The distinct stimuli in ascending order with their counts.
+fn cells(x: &[f64], events: &[bool]) -> Vec<Cell> {
+    let mut order: Vec<(f64, bool)> = x.iter().copied().zip(events.iter().copied()).collect();
+    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out: Vec<Cell> = Vec::new();
+    for (v, e) in order {
+        match out.last_mut() {
+            Some(c) if c.x == v => {}
+            _ => out.push(Cell {
+                x: v,
+                events: 0.0,
+                non_events: 0.0,
+            }),
+        }
+        let c = out.last_mut().expect("a cell was just pushed");
+        if e {
+            c.events += 1.0;
+        } else {
+            c.non_events += 1.0;
+        }
+    }
+    out
+}
+
+/// `f(eta, true)` times the events plus `f(eta, false)` times the non-events of a cell, each
+/// side evaluated only when it holds shots (a side with none adds nothing, even where its
+/// log-likelihood is -inf).
+fn cell_terms(link: Link, eta: f64, c: &Cell) -> (f64, f64, f64) {
+    let mut sum = (0.0, 0.0, 0.0);
+    for (count, event) in [(c.events, true), (c.non_events, false)] {
+        if count > 0.0 {
+            let (l, d1, d2) = link.terms(eta, event);
+            sum.0 += count * l;
+            sum.1 += count * d1;
+            sum.2 += count * d2;
+        }
+    }
+    sum
 }
 
 /// An interval whose ends may be open.
@@ -221,19 +273,19 @@ pub struct Interval {
     pub high: Option<f64>,
 }
 
-/// Log-likelihood, gradient and Hessian in (a, b) for eta = a + b z.
+/// Log-likelihood, gradient and Hessian in (a, b) for eta = a + b z (`z` one per cell).
 fn derivatives(
     link: Link,
     z: &[f64],
-    y: &[bool],
+    y: &[Cell],
     a: f64,
     b: f64,
 ) -> (f64, [f64; 2], [[f64; 2]; 2]) {
     let mut ll = 0.0;
     let mut g = [0.0; 2];
     let mut h = [[0.0; 2]; 2];
-    for (&zi, &yi) in z.iter().zip(y) {
-        let (l, d1, d2) = link.terms(a + b * zi, yi);
+    for (&zi, yi) in z.iter().zip(y) {
+        let (l, d1, d2) = cell_terms(link, a + b * zi, yi);
         ll += l;
         g[0] += d1;
         g[1] += d1 * zi;
@@ -245,10 +297,10 @@ fn derivatives(
     (ll, g, h)
 }
 
-fn log_likelihood(link: Link, z: &[f64], y: &[bool], a: f64, b: f64) -> f64 {
+fn log_likelihood(link: Link, z: &[f64], y: &[Cell], a: f64, b: f64) -> f64 {
     z.iter()
         .zip(y)
-        .map(|(&zi, &yi)| link.terms(a + b * zi, yi).0)
+        .map(|(&zi, yi)| cell_terms(link, a + b * zi, yi).0)
         .sum()
 }
 
@@ -316,8 +368,7 @@ pub fn fit(x: &[f64], events: &[bool], link: Link) -> Result<BinaryFit, DataErro
         separation,
         bracket,
         estimate: None,
-        x: x.to_vec(),
-        y: events.to_vec(),
+        cells: cells(x, events),
         centre,
         scale,
     };
@@ -331,7 +382,7 @@ fn newton(f: &BinaryFit) -> Result<Estimate, DataError> {
     let z = f.z();
     let p_bar = f.n_events as f64 / f.n as f64;
     let (mut a, mut b) = (f.link.quantile_eta(p_bar), 0.0);
-    let (mut ll, mut g, mut h) = derivatives(f.link, &z, &f.y, a, b);
+    let (mut ll, mut g, mut h) = derivatives(f.link, &z, &f.cells, a, b);
     let mut iterations = 0;
     loop {
         iterations += 1;
@@ -349,7 +400,7 @@ fn newton(f: &BinaryFit) -> Result<Estimate, DataError> {
         let mut db = -(-h[1][0] * g[0] + h[0][0] * g[1]) / det;
         let mut halvings = 0;
         loop {
-            let trial = log_likelihood(f.link, &z, &f.y, a + da, b + db);
+            let trial = log_likelihood(f.link, &z, &f.cells, a + da, b + db);
             if trial.is_finite() && trial >= ll - 1e-12 * ll.abs() {
                 break;
             }
@@ -364,7 +415,7 @@ fn newton(f: &BinaryFit) -> Result<Estimate, DataError> {
         }
         a += da;
         b += db;
-        (ll, g, h) = derivatives(f.link, &z, &f.y, a, b);
+        (ll, g, h) = derivatives(f.link, &z, &f.cells, a, b);
         if da.abs().max(db.abs()) < 1e-11 * (1.0 + a.abs().max(b.abs())) {
             break;
         }
@@ -394,7 +445,7 @@ fn newton(f: &BinaryFit) -> Result<Estimate, DataError> {
 fn maximise_1d(
     ll: &dyn Fn(f64) -> f64,
     d: &[f64],
-    y: &[bool],
+    y: &[Cell],
     link: Link,
     c: f64,
     mut b: f64,
@@ -402,8 +453,8 @@ fn maximise_1d(
     let mut current = ll(b);
     for _ in 0..500 {
         let (mut g, mut h) = (0.0, 0.0);
-        for (&di, &yi) in d.iter().zip(y) {
-            let (_, d1, d2) = link.terms(c + b * di, yi);
+        for (&di, yi) in d.iter().zip(y) {
+            let (_, d1, d2) = cell_terms(link, c + b * di, yi);
             g += d1 * di;
             h += d2 * di * di;
         }
@@ -434,9 +485,9 @@ fn maximise_1d(
 
 impl BinaryFit {
     fn z(&self) -> Vec<f64> {
-        self.x
+        self.cells
             .iter()
-            .map(|v| (v - self.centre) / self.scale)
+            .map(|c| (c.x - self.centre) / self.scale)
             .collect()
     }
 
@@ -454,15 +505,21 @@ impl BinaryFit {
         let d: Vec<f64> = z.iter().map(|zi| zi - zp).collect();
         let ll = |b: f64| -> f64 {
             d.iter()
-                .zip(&self.y)
-                .map(|(&di, &yi)| self.link.terms(c + b * di, yi).0)
+                .zip(&self.cells)
+                .map(|(&di, yi)| cell_terms(self.link, c + b * di, yi).0)
                 .sum()
         };
         // Concave in the slope: Newton with step halving, started both from zero (the right
         // start far from the estimate, where the curve saturates) and from the estimate.
         let start = self.estimate.map_or(0.0, |e| e.slope * self.scale);
-        maximise_1d(&ll, &d, &self.y, self.link, c, 0.0)
-            .max(maximise_1d(&ll, &d, &self.y, self.link, c, start))
+        maximise_1d(&ll, &d, &self.cells, self.link, c, 0.0).max(maximise_1d(
+            &ll,
+            &d,
+            &self.cells,
+            self.link,
+            c,
+            start,
+        ))
     }
 
     /// Likelihood-ratio (profile) confidence interval for the quantile `x_p` at `level` (e.g. 0.95).
