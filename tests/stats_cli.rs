@@ -798,8 +798,11 @@ fn regression_weights_vif_and_lack_of_fit_match_statsmodels() {
 #[test]
 fn velocity_covariate_binary_fit_matches_statsmodels() {
     // sm.Logit and sm.GLM(Binomial(CLogLog)) by Newton on [const, obliquity_deg, velocity_m_s]
-    // (scripts/statsmodels_anova.py, "binary_velocity"); x50 at 900 m/s with the delta-method
-    // interval; Hosmer-Lemeshow with 10 array_split groups.
+    // (scripts/statsmodels_anova.py, "binary_velocity"); Hosmer-Lemeshow with 10 array_split
+    // groups. The intervals are profile-likelihood ones (scripts/statsmodels_profile.py, "mle":
+    // statsmodels GLM refits with the coefficient, or the curve through (x, 1/2) at 900 m/s, held
+    // by an offset, and brentq on the likelihood-ratio bound); the Wald interval of x50 at 900 m/s
+    // was [64.3903, 69.1892] (logit), the profile one is [64.3548, 69.5829].
     let f = data("shots_velocity.csv");
     let cases = [
         (
@@ -811,8 +814,13 @@ fn velocity_covariate_binary_fit_matches_statsmodels() {
             ],
             [11.846485593725173, 0.1305406414909348, 0.006887857506109525],
             27.94588377559597,
-            [66.7897587582435, 64.3902872445585, 69.1892302719285],
+            [66.7897587582435, 64.35480205950165, 69.58291502652433],
             4.099677474190237,
+            [
+                [-57.00272282062888, -8.532368065287955],
+                [0.19609562722546395, 0.7312624358262662],
+                [-0.012126618901714546, 0.015824871690362008],
+            ],
         ),
         (
             "cloglog",
@@ -823,11 +831,16 @@ fn velocity_covariate_binary_fit_matches_statsmodels() {
             ],
             [6.937063173401734, 0.08097913889232214, 0.004629548479399218],
             28.117337431191842,
-            [67.4574388403045, 64.98579858340266, 69.92907909720635],
+            [67.4574388403045, 64.83372234231449, 70.29446499796175],
             6.526992624677339,
+            [
+                [-32.5231783450108, -5.255864845635074],
+                [0.1306645805119408, 0.44688196018263315],
+                [-0.009940084487526504, 0.00861714270540598],
+            ],
         ),
     ];
-    for (link, est, se, dev, at, hl) in cases {
+    for (link, est, se, dev, at, hl, term_ci) in cases {
         let v = json(&run(&[
             "critical-angle",
             "--data",
@@ -842,17 +855,13 @@ fn velocity_covariate_binary_fit_matches_statsmodels() {
             "json",
         ]));
         let g = &v[0];
+        assert_eq!(g["ci_method"], "profile likelihood");
         for j in 0..3 {
-            assert!(
-                agree(&g["terms"][j]["estimate"], est[j], 9),
-                "{link}: {}",
-                g["terms"]
-            );
-            assert!(
-                agree(&g["terms"][j]["std_error"], se[j], 9),
-                "{link}: {}",
-                g["terms"]
-            );
+            let t = &g["terms"][j];
+            assert!(agree(&t["estimate"], est[j], 9), "{link}: {t}");
+            assert!(agree(&t["std_error"], se[j], 9), "{link}: {t}");
+            assert!(agree(&t["ci_low"], term_ci[j][0], 8), "{link}: {t}");
+            assert!(agree(&t["ci_high"], term_ci[j][1], 8), "{link}: {t}");
         }
         assert!(agree(&g["deviance"], dev, 11));
         assert!(agree(&g["hosmer_lemeshow"]["statistic"], hl, 9));
@@ -860,7 +869,7 @@ fn velocity_covariate_binary_fit_matches_statsmodels() {
         assert_eq!(a["velocity_m_s"], 900.0);
         assert!(agree(&a["critical_obliquity_deg"], at[0], 10), "{a}");
         assert!(
-            agree(&a["ci_low"], at[1], 10) && agree(&a["ci_high"], at[2], 10),
+            agree(&a["ci_low"], at[1], 9) && agree(&a["ci_high"], at[2], 9),
             "{a}"
         );
     }

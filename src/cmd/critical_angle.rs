@@ -38,7 +38,9 @@ pub struct CriticalAngleArgs {
     #[arg(long, value_delimiter = ',')]
     pub covariate: Vec<String>,
     /// Covariate values to give the critical angle at, e.g. velocity_m_s=900 (repeatable;
-    /// several comma-separated values give several points).
+    /// several comma-separated values give several points). Its 95 % interval is the profile
+    /// (likelihood-ratio, Fieller-type) interval, of the penalised likelihood under Firth
+    /// (`ci_method` in the JSON).
     #[arg(long)]
     pub at: Vec<String>,
     /// Link function of the binary-outcome fit.

@@ -9,10 +9,12 @@
 //! Groups come out in order of their `--by` values, numerically for a numeric column; in CSV the
 //! numbers are written in full (shortest round-trip form), in the table and Markdown to 2 decimals.
 //! With `--covariate velocity_m_s [--at velocity_m_s=900]` each group is also fitted as
-//! `P = F(b0 + b1 obliquity + c velocity)` ([`crate::stats::binomial`]: Firth's estimate under
-//! separation with the logit link) and gains `method`, `terms: [{term, estimate, std_error}]`,
-//! `deviance`, `hosmer_lemeshow` and `at: [{velocity_m_s, critical_obliquity_deg, ci_low,
-//! ci_high}]` (95 % Wald intervals).
+//! `P = F(b0 + b1 obliquity + c velocity)` ([`crate::stats::binomial`]: Firth's penalised
+//! estimate under separation, any link) and gains `method`, `ci_method` (`profile likelihood`,
+//! or `profile penalised likelihood` under Firth), `terms: [{term, estimate, std_error, ci_low,
+//! ci_high}]`, `deviance`, `hosmer_lemeshow` and `at: [{velocity_m_s, critical_obliquity_deg,
+//! ci_low, ci_high}]` (95 % profile intervals, Fieller-type: the likelihood-ratio test of each
+//! candidate angle; an end is null when open).
 //! JSON: an array with one object per group: the `--by` columns, `critical_obliquity_deg`,
 //! `ci_low`, `ci_high` (95 % profile likelihood; null when open), `n`, `n_ricochet`, `status`,
 //! `p10_deg`/`p90_deg`, and, when no estimate exists, `bracket` = [highest obliquity without
@@ -363,6 +365,7 @@ fn covariate_json(
     let f = binomial::fit("obliquity_deg", x, &columns, y, link).map_err(|e| e.to_string())?;
     let mut m = Map::new();
     m.insert("method".into(), json!(f.method));
+    m.insert("ci_method".into(), json!(f.ci_method));
     m.insert("terms".into(), json!(f.terms));
     m.insert("deviance".into(), json!(f.deviance));
     m.insert("hosmer_lemeshow".into(), json!(f.hosmer_lemeshow));

@@ -1,19 +1,36 @@
 //! Binary-response regression with covariates: `P(event) = F(b0 + b1 x + c'z)` for the
 //! stimulus x (obliquity) and covariates z (velocity above all), with the logit, probit or
 //! complementary log-log link; deviance and the Hosmer-Lemeshow test; Firth's penalised
-//! estimate (logit) when the data are separated; and the critical stimulus `x_p(z)` as a
-//! function of the covariates with its interval.
+//! estimate when the data are separated; and the critical stimulus `x_p(z)` as a function of
+//! the covariates with its profile-likelihood interval.
 //!
 //! Method. Newton-Raphson on the log-likelihood with the observed information and step halving,
 //! on centred and scaled columns (then transformed back); standard errors from the inverse
 //! information. Separation shows as a fit whose standardized slopes run off (over 25), that fits
-//! every shot perfectly or that does not converge; with the logit link the fit is then Firth's (1993)
-//! penalised likelihood `l + 1/2 ln det I(b)`, which is finite under separation (Heinze &
-//! Schemper 2002), and the method says so. `x_p(z) = (F^-1(p) - b0 - c'z) / b1`; its interval is
-//! the Wald (delta-method) interval `x_p +- z_{(1+level)/2} se`, with `se^2 = g' Cov g`,
-//! `g = -(1, x_p, z) / b1`. Hosmer-Lemeshow: the observations sorted by fitted probability
-//! are split into 10 groups of as equal size as possible (numpy's array_split), `C = sum (O -
-//! E)^2 / (E (1 - E/n_g))` on 8 df.
+//! every shot perfectly or that does not converge; the fit is then Firth's (1993) penalised
+//! likelihood `l + 1/2 ln det I(b)` (the Jeffreys-prior penalty, `I = X'WX` the Fisher
+//! information, `w = f^2 / (F (1 - F))`), maximised by Fisher scoring on the modified score
+//! `U*_j = sum_i x_ij (dl_i/deta + h_i (w_i'/w_i) / 2)`, `h_i = w_i x_i' I^-1 x_i`, with step
+//! halving on the penalised likelihood; its standard errors come from `I^-1`. With the logit link
+//! this is Firth's bias-reduced estimate (Heinze & Schemper 2002, R's logistf); with probit and
+//! cloglog it is the Jeffreys-penalised estimate, finite under separation for these links
+//! (Kosmidis & Firth 2021, Biometrika 108). It is not the bias-reducing adjusted score of
+//! Kosmidis & Firth (2009) for those links: that score is not the gradient of any function when
+//! the link is not canonical, so it has no penalised likelihood to profile, and the intervals
+//! here are profile intervals.
+//!
+//! Intervals are profile (likelihood-ratio) intervals, of the penalised likelihood under Firth
+//! (as logistf's): for a coefficient `{t : 2 (l_max - max_{b_j = t} l) <= chi2_1(level)}`; for the
+//! critical stimulus at covariates z the curve is forced through `(x, p)`, i.e. `b0 + b1 x + c'z =
+//! F^-1(p)`, the objective maximised over the other coefficients, and the interval is every x
+//! whose likelihood-ratio statistic stays below the chi-squared bound (Fieller-type: it need not
+//! be symmetric, and an end is open (null) when the statistic never crosses the bound). The Wald
+//! (delta-method) interval `x_p +- z se`, `se^2 = g' Cov g`, `g = -(1, x_p, z) / b1`, is kept as
+//! [`BinomialFit::wald_critical_at`]. Hosmer-Lemeshow: the observations sorted by fitted
+//! probability are split into 10 groups of as equal size as possible (numpy's array_split), `C =
+//! sum (O - E)^2 / (E (1 - E/n_g))` on 8 df.
+
+mod profile;
 
 use super::StatsError;
 use crate::data::binary::Link;
@@ -30,7 +47,14 @@ pub struct Term {
     pub estimate: f64,
     /// Its standard error.
     pub std_error: f64,
+    /// Lower end of its 95 % profile interval (null when open).
+    pub ci_low: Option<f64>,
+    /// Upper end of its 95 % profile interval (null when open).
+    pub ci_high: Option<f64>,
 }
+
+/// Confidence level of the coefficients' intervals.
+pub const LEVEL: f64 = 0.95;
 
 /// The Hosmer-Lemeshow test.
 #[derive(Debug, Clone, Serialize)]
@@ -50,6 +74,8 @@ pub struct BinomialFit {
     pub link: Link,
     /// `maximum likelihood` or `firth` (penalised, under separation).
     pub method: &'static str,
+    /// `profile likelihood`, or `profile penalised likelihood` under Firth.
+    pub ci_method: &'static str,
     /// Coefficients: intercept, stimulus, covariates.
     pub terms: Vec<Term>,
     /// The log-likelihood at the estimate (unpenalised).
@@ -63,6 +89,9 @@ pub struct BinomialFit {
     /// Covariance matrix of the coefficients (row-major).
     #[serde(skip)]
     pub covariance: Vec<f64>,
+    /// The data and the maximum, for the profile intervals.
+    #[serde(skip)]
+    profile: profile::Profile,
 }
 
 /// The critical stimulus at one covariate setting.
@@ -72,9 +101,9 @@ pub struct AtPoint {
     pub covariates: Vec<f64>,
     /// `x_p` there (null when the stimulus slope is not positive).
     pub critical: Option<f64>,
-    /// Lower Wald bound.
+    /// Lower bound (null when open).
     pub ci_low: Option<f64>,
-    /// Upper Wald bound.
+    /// Upper bound (null when open).
     pub ci_high: Option<f64>,
 }
 
@@ -128,108 +157,227 @@ pub fn parse_at(specs: &[String], covariates: &[String]) -> Result<Vec<Vec<f64>>
     Ok(points)
 }
 
-/// Log-likelihood, gradient and information at `beta` for the design `x` (rows).
-fn derivatives(
-    x: &DMatrix<f64>,
-    y: &[bool],
-    link: Link,
-    beta: &DVector<f64>,
-) -> (f64, DVector<f64>, DMatrix<f64>) {
-    let p = x.ncols();
-    let eta = x * beta;
-    let mut l = 0.0;
-    let mut g = DVector::zeros(p);
-    let mut info = DMatrix::zeros(p, p);
-    for i in 0..x.nrows() {
-        let (li, d1, d2) = link.log_likelihood_terms(eta[i], y[i]);
-        l += li;
-        let row = x.row(i).transpose();
-        g += &row * d1;
-        info -= &row * row.transpose() * d2;
-    }
-    (l, g, info)
+/// What a fit maximises: the log-likelihood, or Firth's penalised likelihood
+/// `l + 1/2 ln det I(b)` (the Jeffreys-prior penalty, `I` the Fisher information).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Objective {
+    Likelihood,
+    Firth,
 }
 
-/// Firth's penalised log-likelihood, modified score and Fisher information (logit).
-fn firth_terms(
-    x: &DMatrix<f64>,
-    y: &[bool],
-    beta: &DVector<f64>,
-) -> Option<(f64, DVector<f64>, DMatrix<f64>)> {
-    let eta = x * beta;
-    let mu: Vec<f64> = eta.iter().map(|&e| Link::Logit.probability(e)).collect();
-    let mut info = DMatrix::zeros(x.ncols(), x.ncols());
-    let mut l = 0.0;
-    for i in 0..x.nrows() {
-        let row = x.row(i).transpose();
-        let w = mu[i] * (1.0 - mu[i]);
-        info += &row * row.transpose() * w;
-        l += Link::Logit.log_likelihood_terms(eta[i], y[i]).0;
-    }
-    let chol = info.clone().cholesky()?;
-    let inv = chol.inverse();
-    let logdet = 2.0 * chol.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
-    let mut u = DVector::zeros(x.ncols());
-    for i in 0..x.nrows() {
-        let row = x.row(i).transpose();
-        let w = mu[i] * (1.0 - mu[i]);
-        let h = w * (row.transpose() * &inv * &row)[0];
-        let yi = if y[i] { 1.0 } else { 0.0 };
-        u += &row * (yi - mu[i] + h * (0.5 - mu[i]));
-    }
-    Some((l + 0.5 * logdet, u, info))
+/// One fit's data on the centred and scaled columns: the design (first column ones), the
+/// outcomes, the link and the objective.
+#[derive(Debug, Clone)]
+struct Problem {
+    x: DMatrix<f64>,
+    y: Vec<bool>,
+    link: Link,
+    objective: Objective,
 }
 
-/// Newton iterations; `firth` maximises the penalised likelihood. Returns the estimate, the
-/// information there and whether it converged.
-fn newton(
-    x: &DMatrix<f64>,
-    y: &[bool],
-    link: Link,
-    firth: bool,
-) -> (DVector<f64>, DMatrix<f64>, bool) {
-    let p = x.ncols();
-    let mut beta = DVector::zeros(p);
-    let eval = |b: &DVector<f64>| -> Option<(f64, DVector<f64>, DMatrix<f64>)> {
-        if firth {
-            firth_terms(x, y, b)
-        } else {
-            Some(derivatives(x, y, link, b))
+/// The objective, its gradient and the information (observed for the likelihood, Fisher for
+/// the penalised likelihood) at `beta`; `None` when the Fisher information is singular.
+type Evaluation = (f64, DVector<f64>, DMatrix<f64>);
+
+/// `(w, w'/w)` of one observation: the Fisher weight `w = f^2 / (F (1 - F))` of the linear
+/// predictor (f = dF/deta) and its logarithmic derivative in eta, written so that neither
+/// overflows in the tails.
+fn fisher_weight(link: Link, eta: f64) -> (f64, f64) {
+    match link {
+        Link::Logit => {
+            let mu = link.probability(eta);
+            (mu * (1.0 - mu), 1.0 - 2.0 * mu)
         }
+        Link::Probit => {
+            // m1 = phi/Phi(eta), m2 = phi/Phi(-eta) (the scores of an event and a non-event):
+            // w = m1 m2 and d ln w / d eta = -2 eta - m1 + m2.
+            let m1 = link.log_likelihood_terms(eta, true).1;
+            let m2 = -link.log_likelihood_terms(eta, false).1;
+            (m1 * m2, -2.0 * eta - m1 + m2)
+        }
+        Link::Cloglog => {
+            // u = e^eta: w = u^2 / expm1(u), d ln w / d eta = 2 - u / (1 - e^-u).
+            let u = eta.exp();
+            if u < 1e-300 {
+                return (u, 1.0);
+            }
+            (u * u / u.exp_m1(), 2.0 - u / -(-u).exp_m1())
+        }
+    }
+}
+
+impl Problem {
+    /// The objective, gradient and information at `beta` (module docs).
+    fn evaluate(&self, beta: &DVector<f64>) -> Option<Evaluation> {
+        let (n, p) = self.x.shape();
+        let eta = &self.x * beta;
+        let mut l = 0.0;
+        let mut d1 = vec![0.0; n];
+        let mut weight = vec![0.0; n];
+        for i in 0..n {
+            let (li, g, h) = self.link.log_likelihood_terms(eta[i], self.y[i]);
+            l += li;
+            d1[i] = g;
+            weight[i] = match self.objective {
+                Objective::Likelihood => -h,
+                Objective::Firth => fisher_weight(self.link, eta[i]).0,
+            };
+        }
+        let info = self.weighted_cross_product(&weight);
+        if self.objective == Objective::Likelihood {
+            let g = self.x.tr_mul(&DVector::from_vec(d1));
+            return Some((l, g, info));
+        }
+        // Firth: U*_j = sum_i x_ij (d1_i + h_i r_i / 2), h_i = w_i x_i' I^-1 x_i, r = w'/w.
+        let chol = info.clone().cholesky()?;
+        let logdet = 2.0 * chol.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
+        let inv = chol.inverse();
+        let mut adjusted = d1;
+        for (i, a) in adjusted.iter_mut().enumerate() {
+            let mut q = 0.0;
+            for j in 0..p {
+                for k in 0..p {
+                    q += self.x[(i, j)] * inv[(j, k)] * self.x[(i, k)];
+                }
+            }
+            let (w, r) = fisher_weight(self.link, eta[i]);
+            *a += 0.5 * w * q * r;
+        }
+        let g = self.x.tr_mul(&DVector::from_vec(adjusted));
+        Some((l + 0.5 * logdet, g, info))
+    }
+
+    /// `X' diag(w) X`.
+    fn weighted_cross_product(&self, w: &[f64]) -> DMatrix<f64> {
+        let (n, p) = self.x.shape();
+        let mut m = DMatrix::zeros(p, p);
+        for j in 0..p {
+            for k in 0..=j {
+                let s: f64 = (0..n).map(|i| w[i] * self.x[(i, j)] * self.x[(i, k)]).sum();
+                m[(j, k)] = s;
+                m[(k, j)] = s;
+            }
+        }
+        m
+    }
+
+    /// The unpenalised log-likelihood at `beta`.
+    fn log_likelihood(&self, beta: &DVector<f64>) -> f64 {
+        let eta = &self.x * beta;
+        (0..self.x.nrows())
+            .map(|i| self.link.log_likelihood_terms(eta[i], self.y[i]).0)
+            .sum()
+    }
+}
+
+/// The coefficients `b = offset + basis theta`: the whole space, or those meeting one linear
+/// constraint `r' b = t` (solved for the coefficient with the largest `|r_k|`).
+struct Subspace {
+    offset: DVector<f64>,
+    basis: DMatrix<f64>,
+    /// The coefficient solved for (None: the whole space).
+    pivot: Option<usize>,
+}
+
+impl Subspace {
+    /// Every coefficient free.
+    fn whole(p: usize) -> Self {
+        Self {
+            offset: DVector::zeros(p),
+            basis: DMatrix::identity(p, p),
+            pivot: None,
+        }
+    }
+
+    /// The coefficients with `r' b = t`.
+    fn constraint(r: &DVector<f64>, t: f64) -> Self {
+        let p = r.len();
+        let k = r.iamax();
+        let mut offset = DVector::zeros(p);
+        offset[k] = t / r[k];
+        let mut basis = DMatrix::zeros(p, p - 1);
+        for (c, j) in (0..p).filter(|&j| j != k).enumerate() {
+            basis[(j, c)] = 1.0;
+            basis[(k, c)] = -r[j] / r[k];
+        }
+        Self {
+            offset,
+            basis,
+            pivot: Some(k),
+        }
+    }
+
+    /// The free coordinates of `b` (its components other than the pivot).
+    fn coordinates(&self, b: &DVector<f64>) -> DVector<f64> {
+        match self.pivot {
+            None => b.clone(),
+            Some(k) => b.clone().remove_row(k),
+        }
+    }
+
+    fn point(&self, theta: &DVector<f64>) -> DVector<f64> {
+        &self.offset + &self.basis * theta
+    }
+}
+
+/// The maximum of an objective over a subspace.
+struct Maximum {
+    beta: DVector<f64>,
+    value: f64,
+    info: DMatrix<f64>,
+    converged: bool,
+}
+
+/// Newton iterations (Fisher scoring for the penalised likelihood) on the subspace's free
+/// coordinates from `theta`, halving a step until the objective does not fall.
+fn maximise(pr: &Problem, s: &Subspace, mut theta: DVector<f64>) -> Maximum {
+    let mut beta = s.point(&theta);
+    let Some((mut l, mut g, mut info)) = pr.evaluate(&beta) else {
+        let p = beta.len();
+        return Maximum {
+            beta,
+            value: f64::NEG_INFINITY,
+            info: DMatrix::zeros(p, p),
+            converged: false,
+        };
     };
-    let Some((mut l, mut g, mut info)) = eval(&beta) else {
-        return (beta, DMatrix::zeros(p, p), false);
+    let done = |beta, value, info, converged| Maximum {
+        beta,
+        value,
+        info,
+        converged,
     };
     for _ in 0..200 {
-        let Some(step) = info.clone().cholesky().map(|c| c.solve(&g)) else {
-            return (beta, info, false);
+        let gt = s.basis.tr_mul(&g);
+        let it = s.basis.tr_mul(&info) * &s.basis;
+        let Some(step) = it.cholesky().map(|c| c.solve(&gt)) else {
+            return done(beta, l, info, false);
         };
         let mut t = 1.0;
         let mut improved = false;
         for _ in 0..40 {
-            let cand = &beta + &step * t;
-            if let Some((lc, gc, ic)) = eval(&cand) {
+            let cand_theta = &theta + &step * t;
+            let cand = s.point(&cand_theta);
+            if let Some((lc, gc, ic)) = pr.evaluate(&cand) {
                 if lc.is_finite() && lc >= l - 1e-12 * l.abs().max(1.0) {
-                    let done =
+                    let finished =
                         (lc - l).abs() <= 1e-13 * l.abs().max(1.0) && step.norm() * t < 1e-10;
-                    beta = cand;
-                    l = lc;
-                    g = gc;
-                    info = ic;
+                    (theta, beta, l, g, info) = (cand_theta, cand, lc, gc, ic);
                     improved = true;
-                    if done {
-                        return (beta, info, true);
+                    if finished {
+                        return done(beta, l, info, true);
                     }
                     break;
                 }
             }
             t *= 0.5;
         }
-        if !improved || g.norm() < 1e-12 {
-            return (beta, info.clone(), g.norm() < 1e-8);
+        let gn = s.basis.tr_mul(&g).norm();
+        if !improved || gn < 1e-12 {
+            return done(beta, l, info, gn < 1e-8);
         }
     }
-    (beta, info, false)
+    done(beta, l, info, false)
 }
 
 /// Fits `P(event) = F(b0 + b1 x + c'z)`; `covariates` are (name, values) columns.
@@ -275,34 +423,29 @@ pub fn fit(
             (cols[j - 1].1[i] - centre[j - 1]) / scale[j - 1]
         }
     });
-    let (mut b, mut info, ok) = newton(&design, y, link, false);
+    let mut problem = Problem {
+        x: design,
+        y: y.to_vec(),
+        link,
+        objective: Objective::Likelihood,
+    };
+    let mut best = maximise(&problem, &Subspace::whole(p), DVector::zeros(p));
     // Separation: the fit runs off (a standardized slope over 25 moves P from 1/2 to within
     // 1e-10 of 0 or 1 inside 1/25 of a standard deviation), or fits every shot perfectly.
-    let slope_max = b.rows(1, p - 1).amax();
-    let l_mle: f64 = {
-        let eta = &design * &b;
-        (0..n)
-            .map(|i| link.log_likelihood_terms(eta[i], y[i]).0)
-            .sum()
-    };
+    let slope_max = best.beta.rows(1, p - 1).amax();
     let mut method = "maximum likelihood";
-    if !ok || slope_max > 25.0 || l_mle > -1e-6 * n as f64 {
-        if link != Link::Logit {
-            return Err(StatsError::invalid(format!(
-                "the outcomes are separated (no finite maximum-likelihood estimate with the {link:?} link); Firth's estimate is available with --link logit"
-            ).to_lowercase()));
-        }
-        let (bf, inf_f, okf) = newton(&design, y, link, true);
-        if !okf {
+    if !best.converged || slope_max > 25.0 || best.value > -1e-6 * n as f64 {
+        problem.objective = Objective::Firth;
+        best = maximise(&problem, &Subspace::whole(p), DVector::zeros(p));
+        if !best.converged {
             return Err(StatsError::invalid(
                 "Firth's penalised fit did not converge",
             ));
         }
-        b = bf;
-        info = inf_f;
         method = "firth";
     }
-    let cov_z = info
+    let cov_z = best
+        .info
         .clone()
         .cholesky()
         .map(|c| c.inverse())
@@ -316,34 +459,49 @@ pub fn fit(
         t[(j, j)] = 1.0 / scale[j - 1];
         t[(0, j)] = -centre[j - 1] / scale[j - 1];
     }
-    let beta = &t * &b;
+    let beta = &t * &best.beta;
     let cov = &t * cov_z * t.transpose();
     let mut names = vec!["(Intercept)".to_string()];
     names.extend(cols.iter().map(|(nm, _)| nm.clone()));
-    let terms = names
-        .iter()
-        .enumerate()
-        .map(|(j, nm)| Term {
-            term: nm.clone(),
-            estimate: beta[j],
-            std_error: cov[(j, j)].sqrt(),
-        })
-        .collect();
-    let eta = &design * &b;
-    let l: f64 = (0..n)
-        .map(|i| link.log_likelihood_terms(eta[i], y[i]).0)
-        .sum();
+    let l = problem.log_likelihood(&best.beta);
+    let eta = &problem.x * &best.beta;
     let fitted: Vec<f64> = eta.iter().map(|&e| link.probability(e)).collect();
-    Ok(BinomialFit {
+    let mut out = BinomialFit {
         link,
         method,
-        terms,
+        ci_method: match problem.objective {
+            Objective::Likelihood => "profile likelihood",
+            Objective::Firth => "profile penalised likelihood",
+        },
+        terms: Vec::new(),
         log_likelihood: l,
         deviance: -2.0 * l,
         hosmer_lemeshow: hosmer_lemeshow(&fitted, y),
         n,
         covariance: cov.iter().copied().collect::<Vec<f64>>(),
-    })
+        profile: profile::Profile {
+            problem,
+            transform: t,
+            estimate: best.beta,
+            maximum: best.value,
+        },
+    };
+    out.terms = names
+        .iter()
+        .enumerate()
+        .map(|(j, nm)| {
+            let std_error = cov[(j, j)].sqrt();
+            let (ci_low, ci_high) = out.profile.term_interval(j, beta[j], std_error, LEVEL);
+            Term {
+                term: nm.clone(),
+                estimate: beta[j],
+                std_error,
+                ci_low,
+                ci_high,
+            }
+        })
+        .collect();
+    Ok(out)
 }
 
 /// The Hosmer-Lemeshow test with 10 groups (module docs).
@@ -382,8 +540,21 @@ pub fn hosmer_lemeshow(fitted: &[f64], y: &[bool]) -> Option<HosmerLemeshow> {
 }
 
 impl BinomialFit {
-    /// The stimulus at probability `prob` for the covariate values `z`, with its Wald interval.
+    /// The stimulus at probability `prob` for the covariate values `z`, with its profile
+    /// interval (module docs).
     pub fn critical_at(&self, prob: f64, z: &[f64], level: f64) -> AtPoint {
+        let mut a = self.wald_critical_at(prob, z, level);
+        if let Some(xp) = a.critical {
+            let step = 0.05 * self.profile.stimulus_scale();
+            let eta = self.link.quantile_eta(prob);
+            (a.ci_low, a.ci_high) = self.profile.critical_interval(eta, z, xp, step, level);
+        }
+        a
+    }
+
+    /// The stimulus at probability `prob` for the covariate values `z`, with its Wald
+    /// (delta-method) interval.
+    pub fn wald_critical_at(&self, prob: f64, z: &[f64], level: f64) -> AtPoint {
         let p = self.terms.len();
         let b: Vec<f64> = self.terms.iter().map(|t| t.estimate).collect();
         let none = AtPoint {
@@ -443,8 +614,76 @@ mod tests {
             "{:?}",
             f.terms
         );
-        // With another link there is no penalised fit: a refusal, not a number.
-        assert!(fit("x", &x, &[], &y, Link::Probit).is_err());
+        // The other links get the Jeffreys-penalised fit (finite, the intervals profile ones).
+        for link in [Link::Probit, Link::Cloglog] {
+            let f = fit("x", &x, &[], &y, link).unwrap();
+            assert_eq!(f.method, "firth");
+            assert_eq!(f.ci_method, "profile penalised likelihood");
+            assert!(f.terms[1].estimate.is_finite() && f.terms[1].estimate > 0.0);
+        }
+    }
+
+    #[test]
+    fn the_firth_score_is_the_gradient_of_the_penalised_likelihood() {
+        // The modified score U* (w'/w of each link, derived in fisher_weight) against central
+        // differences of l + 1/2 ln det I: agreement to 1e-6 checks the derivation.
+        let x = DMatrix::from_row_slice(
+            6,
+            3,
+            &[
+                1.0, -1.2, 0.3, 1.0, -0.4, -1.1, 1.0, 0.1, 0.8, 1.0, 0.7, -0.2, 1.0, 1.5, 1.3, 1.0,
+                -0.9, 0.5,
+            ],
+        );
+        let y = vec![false, true, false, true, true, false];
+        let beta = DVector::from_vec(vec![0.3, 1.7, -0.6]);
+        for link in [Link::Logit, Link::Probit, Link::Cloglog] {
+            let pr = Problem {
+                x: x.clone(),
+                y: y.clone(),
+                link,
+                objective: Objective::Firth,
+            };
+            let (_, g, _) = pr.evaluate(&beta).unwrap();
+            for j in 0..3 {
+                let h = 1e-5;
+                let mut up = beta.clone();
+                up[j] += h;
+                let mut down = beta.clone();
+                down[j] -= h;
+                let numeric =
+                    (pr.evaluate(&up).unwrap().0 - pr.evaluate(&down).unwrap().0) / (2.0 * h);
+                assert!(
+                    (numeric - g[j]).abs() <= 1e-6 * (1.0 + g[j].abs()),
+                    "{link:?} {j}: {numeric} vs {}",
+                    g[j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_profile_bounds_solve_the_likelihood_ratio_equation() {
+        // Overlapping outcomes: at each bound of x_50(v = 2) the curve forced through (bound,
+        // 1/2) loses exactly chi2_1(0.95)/2 of log-likelihood, and the interval holds the
+        // estimate; with 40 shots the Fieller-type interval is near the Wald one.
+        let x: Vec<f64> = (0..40).map(|i| f64::from(i % 10)).collect();
+        let v: Vec<f64> = (0..40).map(|i| f64::from(i / 10)).collect();
+        let y: Vec<bool> = (0..40).map(|i| (i * 7 + i / 10) % 10 < i % 10).collect();
+        let f = fit("x", &x, &[("v".into(), v)], &y, Link::Logit).unwrap();
+        assert_eq!(f.method, "maximum likelihood");
+        let a = f.critical_at(0.5, &[2.0], 0.95);
+        let w = f.wald_critical_at(0.5, &[2.0], 0.95);
+        let (xp, lo, hi) = (a.critical.unwrap(), a.ci_low.unwrap(), a.ci_high.unwrap());
+        assert!(lo < xp && xp < hi, "{lo} {xp} {hi}");
+        let half = (w.ci_high.unwrap() - w.ci_low.unwrap()) / 2.0;
+        assert!(((hi - lo) / 2.0 - half).abs() < 0.25 * half, "{a:?} {w:?}");
+        let crit = 3.841_458_820_694_124;
+        for bound in [lo, hi] {
+            let u = DVector::from_vec(vec![1.0, bound, 2.0]);
+            let lr = 2.0 * (f.profile.maximum - f.profile.constrained(&u, 0.0));
+            assert!((lr - crit).abs() < 1e-8, "{lr}");
+        }
     }
 
     #[test]
