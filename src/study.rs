@@ -12,11 +12,13 @@
 
 mod analysis;
 mod check;
+mod design_kinds;
 mod extras;
 mod ranking;
 mod resolve;
 mod responses;
 pub mod spec;
+mod surface;
 mod taguchi;
 
 use crate::report::{self, Report};
@@ -24,6 +26,7 @@ use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+pub use design_kinds::{DesignModel, FactorCoding, Term};
 pub use resolve::{plan, Plan, ResolvedFactor};
 
 /// Name of the embedded default study.

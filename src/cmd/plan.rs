@@ -767,13 +767,14 @@ fn study_factors(
     let design = sheet::SheetDesign {
         array: plan.array.clone(),
         columns: plan.columns.clone(),
-        runs: plan.runs.clone(),
+        runs: plan.sheet_runs(),
     };
     let factors = study
         .spec
         .factors
         .iter()
-        .map(|f| {
+        .zip(&plan.factors)
+        .map(|(f, resolved)| {
             let name = match f.model {
                 Some(ModelRole::Nose) => "nose".to_string(),
                 Some(ModelRole::Material) => "material".to_string(),
@@ -783,7 +784,7 @@ fn study_factors(
             };
             Factor {
                 name,
-                levels: f.levels.iter().map(|l| l.label()).collect(),
+                levels: resolved.levels.clone(),
             }
         })
         .collect();

@@ -347,6 +347,66 @@ impl Search {
     }
 }
 
+/// The fraction of `k` factors given by its generators, one per added factor, each
+/// `LETTER = WORD` (`"D = ABC"`, spaces optional): the added factors are the last p = number of
+/// generators letters (after the basic factors A, B, ...), each named once, and every word is a
+/// product of at least two basic factors. Signs (`-ABC`, the other half) are not supported.
+pub fn from_generators(k: usize, generators: &[String]) -> Result<Fraction, DesignError> {
+    let err = |d: String| DesignError::Parameters {
+        construction: "fractional factorial".into(),
+        detail: d,
+    };
+    let p = generators.len();
+    if k > MAX_FACTORS || p >= k {
+        return Err(err(format!(
+            "{p} generators for {k} factors: expected fewer generators than factors and at most {MAX_FACTORS} factors"
+        )));
+    }
+    let base = k - p;
+    let mut added = vec![None; p];
+    for g in generators {
+        let (lhs, rhs) = g.split_once('=').ok_or_else(|| {
+            err(format!(
+                "generator '{g}': expected LETTER = WORD, e.g. D = ABC"
+            ))
+        })?;
+        let lhs = lhs.trim();
+        let slot = LETTERS[base..k]
+            .iter()
+            .position(|c| lhs.len() == 1 && lhs.starts_with(*c))
+            .ok_or_else(|| {
+                err(format!(
+                    "generator '{g}': the left side must be one of the added factors {}",
+                    LETTERS[base..k].iter().collect::<String>()
+                ))
+            })?;
+        if added[slot].is_some() {
+            return Err(err(format!(
+                "generator '{g}': factor {lhs} is generated twice"
+            )));
+        }
+        let mut mask = 0u32;
+        for ch in rhs.trim().chars().filter(|c| !c.is_whitespace()) {
+            let bit = LETTERS[..base]
+                .iter()
+                .position(|&c| c == ch)
+                .ok_or_else(|| {
+                    err(format!(
+                        "generator '{g}': '{ch}' is not a basic factor ({})",
+                        LETTERS[..base].iter().collect::<String>()
+                    ))
+                })?;
+            if mask >> bit & 1 == 1 {
+                return Err(err(format!("generator '{g}': '{ch}' appears twice")));
+            }
+            mask |= 1 << bit;
+        }
+        added[slot] = Some(mask);
+    }
+    let cols: Vec<u32> = added.into_iter().map(|m| m.unwrap_or(0)).collect();
+    Fraction::new(base, &cols)
+}
+
 /// The minimum-aberration 2^(k-p) fraction of k factors in `runs` runs (see the module header
 /// for the method); `runs` a power of two from 4 to 128, k from log2(runs) to runs - 1.
 pub fn minimum_aberration(k: usize, runs: usize) -> Result<Fraction, DesignError> {
@@ -635,6 +695,25 @@ pub fn design(req: &FractionalRequest) -> Result<FractionalDesign, DesignError> 
 mod tests {
     use super::*;
     use crate::design::gwlp;
+
+    #[test]
+    fn generators_give_the_fraction_they_name() {
+        // 2^(4-1) with D = ABC: I = ABCD (Montgomery 5th ed., Table 8-3), resolution IV.
+        let f = from_generators(4, &["D = ABC".into()]).unwrap();
+        assert_eq!(f.defining_relation(), "I = ABCD");
+        assert_eq!(f.resolution(), Some(4));
+        // 2^(6-2) with E = ABC, F = BCD (its Table 8-9): I = ABCE = BCDF = ADEF.
+        let g = from_generators(6, &["F=BCD".into(), "E = ABC".into()]).unwrap();
+        assert_eq!(g.defining_relation(), "I = ABCE = ADEF = BCDF");
+        for bad in ["D = AB", "E = ABC", "D = ABE", "D ABC", "D = AA"] {
+            let r = from_generators(4, &[bad.into()]);
+            assert!(
+                bad == "D = AB" && r.is_ok() || bad != "D = AB" && r.is_err(),
+                "{bad}"
+            );
+        }
+        assert!(from_generators(4, &["D = A".into()]).is_err());
+    }
 
     #[test]
     fn half_fraction_of_four_factors_by_hand() {

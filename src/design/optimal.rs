@@ -73,7 +73,7 @@ pub enum Model {
 }
 
 /// The optimality criterion.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Criterion {
     /// Maximise det(X'X).
@@ -387,18 +387,75 @@ impl Exchange<'_> {
     }
 }
 
+/// The model row of one point for main effects plus the two-factor interactions of the
+/// given factor pairs only (each pair's columns the products of the two factors' columns).
+pub fn model_row_pairs(
+    factors: &[OptFactor],
+    pairs: &[(usize, usize)],
+    point: &[usize],
+) -> Vec<f64> {
+    let mains: Vec<Vec<f64>> = factors
+        .iter()
+        .zip(point)
+        .map(|(f, &l)| match f.coded(l) {
+            Some(x) => vec![x],
+            None => helmert(f.levels.len())[l].clone(),
+        })
+        .collect();
+    let mut row = model_row(factors, Model::Main, point);
+    for &(i, j) in pairs {
+        for a in &mains[i] {
+            for b in &mains[j] {
+                row.push(a * b);
+            }
+        }
+    }
+    row
+}
+
 /// Finds the optimal exact design (see the module header).
 pub fn optimal(req: &Request) -> Result<OptimalDesign, DesignError> {
+    optimal_by(req, &|pt| model_row(&req.factors, req.model, pt))
+}
+
+/// Finds the optimal exact design for main effects plus the interactions of `pairs` (factor
+/// index pairs); `req.model` is ignored.
+pub fn optimal_with_pairs(
+    req: &Request,
+    pairs: &[(usize, usize)],
+) -> Result<OptimalDesign, DesignError> {
+    if let Some(&(i, j)) = pairs
+        .iter()
+        .find(|&&(i, j)| i == j || i >= req.factors.len() || j >= req.factors.len())
+    {
+        return Err(DesignError::Spec(format!(
+            "interaction ({i}, {j}): expected two different factors"
+        )));
+    }
+    let req = Request {
+        model: if pairs.is_empty() {
+            Model::Main
+        } else {
+            Model::Interactions
+        },
+        ..req.clone()
+    };
+    optimal_by(&req, &|pt| model_row_pairs(&req.factors, pairs, pt))
+}
+
+fn optimal_by(
+    req: &Request,
+    row: &dyn Fn(&[usize]) -> Vec<f64>,
+) -> Result<OptimalDesign, DesignError> {
     let pts = candidates(&req.factors, &req.exclusions);
-    let p = model_row(&req.factors, req.model, &vec![0; req.factors.len()]).len();
+    let p = row(&vec![0; req.factors.len()]).len();
     if pts.is_empty() {
         return Err(DesignError::Spec(
             "the exclusions remove every candidate point".into(),
         ));
     }
-    let cand = DMatrix::from_fn(pts.len(), p, |r, c| {
-        model_row(&req.factors, req.model, &pts[r])[c]
-    });
+    let rows: Vec<Vec<f64>> = pts.iter().map(|pt| row(pt)).collect();
+    let cand = DMatrix::from_fn(pts.len(), p, |r, c| rows[r][c]);
     let rank = cand.clone().svd(false, false).rank(1e-9 * pts.len() as f64);
     if rank < p {
         return Err(DesignError::Spec(format!(

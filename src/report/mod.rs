@@ -6,6 +6,7 @@
 //! `ricochet report DIR` reads `results.json` back and redraws every file without rerunning.
 
 mod csv;
+mod design_model;
 mod folder;
 mod html;
 mod json;
@@ -17,6 +18,7 @@ mod taguchi;
 mod types;
 pub mod warnings;
 
+pub use design_model::{AliasRow, DesignModelSection, LackOfFitRow, NamedValue, StationaryPoint};
 pub use folder::{
     check_output_folder, read_results, read_results_text, redraw, write_report,
     write_report_keeping, write_report_with, RunInput,

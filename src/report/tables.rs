@@ -246,6 +246,7 @@ pub fn tables(r: &Report) -> Vec<ReportTable> {
         t.push(ranking_table(r));
     }
     t.push(design_table(r));
+    t.extend(r.design_model.iter().flat_map(super::design_model::tables));
     if !r.range.is_empty() {
         t.push(range_table("range", "Range analysis", &r.range, &levels));
     }

@@ -49,6 +49,9 @@ pub struct Report {
     /// Minitab-style Taguchi analysis: response tables, effects, residuals, confirmation.
     #[serde(default)]
     pub taguchi: Option<super::TaguchiSection>,
+    /// A design other than an orthogonal array: the design, its model and the fit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design_model: Option<super::DesignModelSection>,
 }
 
 /// How the run was made.

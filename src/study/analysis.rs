@@ -185,6 +185,9 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
             format!("confidence level {} is not between 0 and 1", spec.level),
         ));
     }
+    if let Some(model) = &plan.model {
+        return super::surface::analyse(study, plan, obs, model);
+    }
     let (y, labels) = flatten(plan, obs);
     let (fit_y, fit_labels, offset) = fit_frame(plan, obs);
     let fit_cols = factor_columns(plan, &fit_labels)?;
@@ -206,7 +209,8 @@ pub fn analyse(study: &Study, plan: &Plan, obs: &Observations) -> Result<Report,
     if let Some(t) = &mut tables.pooled {
         t.grand_mean = offset.restore(t.grand_mean);
     }
-    let mut rep = report_skeleton(plan, obs, &ra);
+    let mut rep = report_skeleton(plan, obs);
+    rep.range = range_rows(&ra);
     rep.anova = tables.sections.clone();
     effect_figures(plan, obs, &ra, &tables, &mut rep);
     if let Some(kind) = &spec.sn {
@@ -351,8 +355,8 @@ fn anova_tables(
     })
 }
 
-/// The report's response, factors, design rows and range table.
-fn report_skeleton(plan: &Plan, obs: &Observations, ra: &range::RangeAnalysis) -> Report {
+/// The report's response, factors and design rows.
+pub(super) fn report_skeleton(plan: &Plan, obs: &Observations) -> Report {
     Report {
         response: report::ResponseInfo {
             name: obs.name.clone(),
@@ -382,7 +386,6 @@ fn report_skeleton(plan: &Plan, obs: &Observations, ra: &range::RangeAnalysis) -
                 })
                 .collect(),
         },
-        range: range_rows(ra),
         ..Default::default()
     }
 }
@@ -425,7 +428,7 @@ fn effect_figures(
 }
 
 /// The S/N ratio of every run, its range analysis and main-effects plot.
-fn rep_sn(
+pub(super) fn rep_sn(
     study: &Study,
     plan: &Plan,
     obs: &Observations,
@@ -538,7 +541,12 @@ fn significant_pooled(base: &anova::AnovaTable, pooled: &anova::AnovaTable) -> V
         .collect()
 }
 
-fn interaction_data(plan: &Plan, obs: &Observations, a: usize, b: usize) -> InteractionData {
+pub(super) fn interaction_data(
+    plan: &Plan,
+    obs: &Observations,
+    a: usize,
+    b: usize,
+) -> InteractionData {
     let (na, nb) = (plan.factors[a].levels.len(), plan.factors[b].levels.len());
     let mut sum = vec![vec![0.0; na]; nb];
     let mut n = vec![vec![0usize; na]; nb];
@@ -564,7 +572,7 @@ fn interaction_data(plan: &Plan, obs: &Observations, a: usize, b: usize) -> Inte
     }
 }
 
-fn regression(
+pub(super) fn regression(
     study: &Study,
     plan: &Plan,
     y: &[f64],

@@ -132,6 +132,8 @@ pub struct Plan {
     pub interactions: Vec<(usize, usize)>,
     /// Notes about the design for the report.
     pub warnings: Vec<String>,
+    /// For a design other than an orthogonal array: the design and the model it supports.
+    pub model: Option<super::design_kinds::DesignModel>,
 }
 
 impl Plan {
@@ -142,6 +144,19 @@ impl Plan {
     /// The level label of factor `f` in run `r`.
     pub fn label(&self, r: usize, f: usize) -> &str {
         &self.factors[f].levels[self.runs[r][f]]
+    }
+    /// The runs of the run sheet: each run as often as the design repeats it (centre runs,
+    /// a repeated optimal point), in standard order.
+    pub fn sheet_runs(&self) -> Vec<Vec<usize>> {
+        match &self.model {
+            Some(m) => self
+                .runs
+                .iter()
+                .zip(&m.replicates)
+                .flat_map(|(r, &n)| std::iter::repeat_n(r.clone(), n))
+                .collect(),
+            None => self.runs.clone(),
+        }
     }
 }
 
@@ -275,8 +290,24 @@ pub fn plan(study: &Study) -> Result<Plan, StudyError> {
         }
         interactions.push((idx[0], idx[1]));
     }
-    let array_key = spec.design.array.trim().to_string();
-    let needle = format!("\"{}\"", spec.design.array);
+    super::design_kinds::check_keys(study)?;
+    if spec.design.kind != super::spec::DesignKind::Array {
+        let b = super::design_kinds::build(study, &factors, &interactions)?;
+        return Ok(Plan {
+            columns: (1..=b.factors.len()).collect(),
+            factors: b.factors,
+            array: b.array,
+            chosen: format!("kind = \"{}\", named in the study", spec.design.kind.name()),
+            error_columns: Vec::new(),
+            runs: b.runs,
+            interactions,
+            warnings: b.warnings,
+            model: Some(b.model),
+        });
+    }
+    let array_text = spec.design.array.clone().unwrap_or_default();
+    let array_key = array_text.trim().to_string();
+    let needle = format!("\"{}\"", array_text);
     let level_counts: Vec<usize> = factors.iter().map(|f| f.levels.len()).collect();
     let mut warnings = Vec::new();
     let (array, chosen, columns, error_columns, runs) = if array_key.eq_ignore_ascii_case("full") {
@@ -367,6 +398,7 @@ pub fn plan(study: &Study) -> Result<Plan, StudyError> {
         runs,
         interactions,
         warnings,
+        model: None,
     })
 }
 

@@ -52,11 +52,88 @@ pub struct StudyMeta {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignSpec {
-    /// A catalogue name (`L9`, `L18`, ...), `auto` (smallest that fits) or `full` (full factorial).
-    pub array: String,
+    /// The kind of design (default `array`).
+    #[serde(default)]
+    pub kind: DesignKind,
+    /// For `array`: a catalogue name (`L9`, `L18`, ...), `auto` (smallest that fits) or `full`
+    /// (full factorial).
+    pub array: Option<String>,
     /// Two-factor interactions to estimate, e.g. `[["nose", "velocity_m_s"]]`.
     #[serde(default)]
     pub interactions: Vec<[String; 2]>,
+    /// For `fractional` and `optimal`: the run count (a fraction: a power of 2).
+    pub runs: Option<usize>,
+    /// For `fractional`: generators over the factor letters (`"D = ABC"`), instead of `runs`.
+    pub generators: Option<Vec<String>>,
+    /// For `fractional`: the least resolution accepted.
+    pub resolution: Option<usize>,
+    /// For `fractional`, `ccd`, `bbd`: centre runs (a fraction: default 0).
+    pub center: Option<usize>,
+    /// For `ccd`: the axial distance, `rotatable` (default), `face`, `orthogonal` or a number.
+    pub alpha: Option<AlphaSpec>,
+    /// For `ccd`: whether the factors' low/high levels are the cube points (`cube`, default) or
+    /// the axial points (`axial`).
+    pub levels_at: Option<LevelsAt>,
+    /// For `optimal`: `d` (default) or `i`.
+    pub criterion: Option<crate::design::optimal::Criterion>,
+    /// For `optimal`: exclusions (`"nose=aluminium & velocity_m_s>900"`), any match excludes.
+    #[serde(default)]
+    pub exclude: Vec<String>,
+    /// For `optimal`: random starts of the exchange (default 20).
+    pub starts: Option<usize>,
+}
+
+/// The kinds of design a study can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesignKind {
+    /// A catalogue orthogonal array, `auto` or `full` (the `array` key).
+    #[default]
+    Array,
+    /// A regular two-level fraction 2^(k-p).
+    Fractional,
+    /// A central composite design.
+    Ccd,
+    /// A Box-Behnken design.
+    Bbd,
+    /// A D- or I-optimal exact design from the candidate set of the levels.
+    Optimal,
+    /// A definitive screening design.
+    Dsd,
+}
+
+impl DesignKind {
+    /// The kind as the study file writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            DesignKind::Array => "array",
+            DesignKind::Fractional => "fractional",
+            DesignKind::Ccd => "ccd",
+            DesignKind::Bbd => "bbd",
+            DesignKind::Optimal => "optimal",
+            DesignKind::Dsd => "dsd",
+        }
+    }
+}
+
+/// A CCD's axial distance: a named choice or a number.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum AlphaSpec {
+    /// `rotatable`, `face` or `orthogonal`.
+    Named(String),
+    /// The distance in coded units.
+    Value(f64),
+}
+
+/// What a CCD factor's two levels are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LevelsAt {
+    /// Low and high are the cube points (coded -1 and +1).
+    Cube,
+    /// Low and high are the axial points (coded -alpha and +alpha).
+    Axial,
 }
 
 /// A level as written: text or a number.

@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""Reference values for tests/design_study_cli.rs, computed with statsmodels (OLS by QR/pinv).
+
+1. Montgomery (2001) Example 11-1, the CCD of datasets/montgomery_ex11_1_ccd.csv: the full
+   quadratic in coded units x = (X - centre) / half-range, with the axial runs at the values
+   written in the file (77.93 = 85 - 1.414 * 5, so coded -1.414): coefficients, standard errors,
+   residual SS and df, lack of fit against the centre runs' pure error, and each factor's
+   partial F (all its terms dropped together).
+2. The 2^(4-1) fraction D = ABC with the response y = 10 + 3 A - 2 B + 0.5 C + 1 D + 0.25 A B
+   (A..D coded -1/+1): main effects fitted; AB = CD is in the residual.
+Run: python3 scripts/statsmodels_design_study.py
+"""
+import itertools
+
+import numpy as np
+import statsmodels.api as sm
+from scipy import stats
+
+
+def ols(X, y):
+    return sm.OLS(y, sm.add_constant(X, has_constant="add")).fit()
+
+
+def montgomery():
+    rows = [
+        (80, 170, 76.5), (80, 180, 77.0), (90, 170, 78.0), (90, 180, 79.5),
+        (85, 175, 79.9), (85, 175, 80.3), (85, 175, 80.0), (85, 175, 79.7), (85, 175, 79.8),
+        (92.07, 175, 78.4), (77.93, 175, 75.6), (85, 182.07, 78.5), (85, 167.93, 77.0),
+    ]
+    a = np.array(rows)
+    x1 = (a[:, 0] - 85) / 5
+    x2 = (a[:, 1] - 175) / 5
+    y = a[:, 2]
+    X = np.column_stack([x1, x2, x1**2, x2**2, x1 * x2])
+    f = ols(X, y)
+    print("montgomery coefficients", list(f.params))
+    print("montgomery std errors", list(f.bse))
+    print("montgomery sse", f.ssr, "df", f.df_resid, "r2", f.rsquared, "adj", f.rsquared_adj)
+    centre = y[4:9]
+    ss_pe = float(((centre - centre.mean()) ** 2).sum())
+    df_pe = 4
+    ss_lof = f.ssr - ss_pe
+    df_lof = int(f.df_resid) - df_pe
+    F = (ss_lof / df_lof) / (ss_pe / df_pe)
+    print("montgomery lof ss", ss_lof, "df", df_lof, "pe", ss_pe, "F", F, "p", stats.f.sf(F, df_lof, df_pe))
+    for name, keep in [("time", [1, 3]), ("temperature", [0, 2])]:
+        r = ols(X[:, keep], y)
+        df = 3
+        F = ((r.ssr - f.ssr) / df) / (f.ssr / f.df_resid)
+        print("montgomery partial F", name, F, stats.f.sf(F, df, f.df_resid))
+    # Stationary point (coded) and in natural units.
+    b = f.params[1:3]
+    B = np.array([[f.params[3], f.params[5] / 2], [f.params[5] / 2, f.params[4]]])
+    xs = -0.5 * np.linalg.solve(B, b)
+    print("montgomery stationary coded", list(xs), "natural", [85 + 5 * xs[0], 175 + 5 * xs[1]],
+          "response", f.params[0] + 0.5 * b @ xs, "eig", list(np.linalg.eigvalsh(B)))
+
+
+def fraction():
+    runs = []
+    for c, b, a in itertools.product([-1, 1], repeat=3):
+        runs.append((a, b, c, a * b * c))
+    A = np.array(runs, dtype=float)
+    y = 10 + 3 * A[:, 0] - 2 * A[:, 1] + 0.5 * A[:, 2] + 1 * A[:, 3] + 0.25 * A[:, 0] * A[:, 1]
+    f = ols(A, y)
+    print("fraction y", list(y))
+    print("fraction coefficients", list(f.params), "sse", f.ssr, "df", f.df_resid)
+    for j, name in enumerate("ABCD"):
+        keep = [i for i in range(4) if i != j]
+        r = ols(A[:, keep], y)
+        F = (r.ssr - f.ssr) / (f.ssr / f.df_resid)
+        print("fraction F", name, F, stats.f.sf(F, 1, f.df_resid))
+
+
+if __name__ == "__main__":
+    montgomery()
+    fraction()
