@@ -159,6 +159,8 @@ struct Fitted {
     term_ss: Vec<(f64, usize)>,
     /// Per factor: partial SS and df of all its terms.
     factor_ss: Vec<(f64, usize)>,
+    /// Per term: sequential SS (terms added in order), which with the error add up to the total.
+    seq_ss: Vec<f64>,
     sst: f64,
     lack_of_fit: Option<report::LackOfFitRow>,
 }
@@ -170,6 +172,14 @@ fn fit_model(plan: &Plan, c: &Columns, y: &[f64], run_of: &[usize]) -> Result<Fi
     let mut term_ss = Vec::new();
     for i in 0..c.terms.len() {
         term_ss.push(((sse_without(c, &[i], y)? - sse).max(0.0), c.cols[i].len()));
+    }
+    let mut seq_ss = Vec::new();
+    let mut before = sum::sum_sq_dev(y);
+    for i in 0..c.terms.len() {
+        let later: Vec<usize> = (i + 1..c.terms.len()).collect();
+        let after = sse_without(c, &later, y)?;
+        seq_ss.push((before - after).max(0.0));
+        before = after;
     }
     let mut factor_ss = Vec::new();
     for f in 0..plan.factors.len() {
@@ -219,6 +229,7 @@ fn fit_model(plan: &Plan, c: &Columns, y: &[f64], run_of: &[usize]) -> Result<Fi
         fit,
         term_ss,
         factor_ss,
+        seq_ss,
         lack_of_fit,
     })
 }
@@ -243,9 +254,10 @@ fn anova_section(c: &Columns, fd: &Fitted, pooled: &[String]) -> AnovaSection {
     let sse = fd.fit.ss_residual;
     let mse = (df_e > 0).then(|| sse / df_e as f64);
     let mut rows = Vec::new();
-    for (name, &(ss, df)) in c.names.iter().zip(&fd.term_ss) {
+    for ((name, &(ss, df)), &seq) in c.names.iter().zip(&fd.term_ss).zip(&fd.seq_ss) {
         let mut r = row(name, ss, df, mse, fd.sst);
         r.p = r.f.map(|f| f_p_value(f, df as f64, df_e as f64));
+        r.contribution_pct = (fd.sst > 0.0).then(|| 100.0 * seq / fd.sst);
         rows.push(r);
     }
     rows.push(row("Error", sse, df_e, None, fd.sst));
@@ -272,7 +284,7 @@ fn anova_section(c: &Columns, fd: &Fitted, pooled: &[String]) -> AnovaSection {
         "ANOVA of the fitted model (saturated: no error degrees of freedom, no F test)".to_string()
     } else {
         format!(
-            "ANOVA of the fitted model (adjusted sums of squares; error from the residual{})",
+            "ANOVA of the fitted model (adjusted sums of squares; error from the residual{}; contribution % from the sequential sums of squares, terms added in the order listed)",
             if fd.lack_of_fit.is_some() {
                 ", split into lack of fit and pure error"
             } else {
