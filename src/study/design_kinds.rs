@@ -274,6 +274,10 @@ impl NumericFactor {
     }
 }
 
+/// The factors with the levels a coded design uses, its distinct runs (level indices) and the
+/// design replicates of each.
+type CodedRuns = (Vec<ResolvedFactor>, Vec<Vec<usize>>, Vec<usize>);
+
 /// Builds the study's design of a coded kind from a coded matrix (rows of runs, one column per
 /// factor): every factor numeric (`numeric[f]`), or two-level categorical (-1 the first level,
 /// +1 the second) where `numeric[f]` is `None`.
@@ -282,7 +286,7 @@ fn from_coded(
     factors: &[ResolvedFactor],
     numeric: &[Option<NumericFactor>],
     coded: &[Vec<f64>],
-) -> Result<(Vec<ResolvedFactor>, Vec<Vec<usize>>, Vec<usize>), StudyError> {
+) -> Result<CodedRuns, StudyError> {
     let mut out: Vec<ResolvedFactor> = Vec::new();
     let mut labels: Vec<Vec<String>> = vec![Vec::new(); coded.len()];
     for (f, fac) in factors.iter().enumerate() {
