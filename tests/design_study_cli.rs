@@ -228,6 +228,69 @@ fn a_ccd_gives_back_a_known_quadratic_and_its_maximum() {
 }
 
 #[test]
+fn a_box_behnken_design_gives_back_a_known_quadratic() {
+    // BBD for three factors: the 12 edge midpoints (each pair at -+1, the third at 0) and 3
+    // centre runs (Box & Behnken 1960); a on 0-10, b on 20-40, c on 1-3, so every run sits at
+    // a written level or its midpoint. y is an exact quadratic in natural units, the centre
+    // rows one run with three equal replicates (no pure error, so no lack-of-fit test).
+    let want = [
+        2.0, 0.3, 0.1, -0.5, -0.02, -0.001, 0.25, 0.004, -0.01, 0.002,
+    ];
+    let y = |a: f64, b: f64, c: f64| {
+        want[0]
+            + want[1] * a
+            + want[2] * b
+            + want[3] * c
+            + want[4] * a * a
+            + want[5] * b * b
+            + want[6] * c * c
+            + want[7] * a * b
+            + want[8] * a * c
+            + want[9] * b * c
+    };
+    let nat = |i: usize, v: i32| {
+        [[0.0, 5.0, 10.0], [20.0, 30.0, 40.0], [1.0, 2.0, 3.0]][i][(v + 1) as usize]
+    };
+    let mut csv = String::from("a,b,c,y\n");
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        for (u, v) in [(-1, -1), (1, -1), (-1, 1), (1, 1)] {
+            let mut x = [0; 3];
+            x[i] = u;
+            x[j] = v;
+            let (a, b, c) = (nat(0, x[0]), nat(1, x[1]), nat(2, x[2]));
+            csv.push_str(&format!("{a},{b},{c},{}\n", y(a, b, c)));
+        }
+    }
+    for _ in 0..3 {
+        csv.push_str(&format!("5,30,2,{}\n", y(5.0, 30.0, 2.0)));
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    common::write(tmp.path(), "bbd.csv", &csv);
+    let study = common::write(
+        tmp.path(),
+        "bbd.toml",
+        "[study]\ntitle = \"bbd\"\n[design]\nkind = \"bbd\"\n\
+         [[factor]]\nname = \"a\"\nlevels = [0, 10]\n[[factor]]\nname = \"b\"\nlevels = [20, 40]\n\
+         [[factor]]\nname = \"c\"\nlevels = [1, 3]\n\
+         [response]\nsource = \"column\"\ndata = \"bbd.csv\"\ncolumn = \"y\"\n",
+    );
+    let r = run_study(&study, &tmp.path().join("out"));
+    assert_eq!(r["design"]["rows"].as_array().unwrap().len(), 13);
+    let m = &r["design_model"];
+    assert!(m["lack_of_fit"].is_null());
+    let got: Vec<f64> = m["natural_coefficients"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| num(&c["value"]))
+        .collect();
+    assert_eq!(got.len(), 10);
+    for (g, w) in got.iter().zip(want) {
+        close(*g, w, 1e-8, "natural coefficient");
+    }
+}
+
+#[test]
 fn a_fraction_fits_main_effects_and_reports_its_aliases() {
     // 2^(4-1) with D = ABC in Yates order; y = 10 + 3 A - 2 B + 0.5 C + D + 0.25 A B in coded
     // units. AB is aliased with CD, so it falls into the 3-df residual (SS = 8 x 0.25^2 = 0.5);

@@ -698,21 +698,22 @@ mod tests {
 
     #[test]
     fn generators_give_the_fraction_they_name() {
-        // 2^(4-1) with D = ABC: I = ABCD (Montgomery 5th ed., Table 8-3), resolution IV.
+        // 2^(4-1) with D = ABC: the word is D x ABC = ABCD, so I = ABCD, resolution IV.
         let f = from_generators(4, &["D = ABC".into()]).unwrap();
         assert_eq!(f.defining_relation(), "I = ABCD");
         assert_eq!(f.resolution(), Some(4));
-        // 2^(6-2) with E = ABC, F = BCD (its Table 8-9): I = ABCE = BCDF = ADEF.
+        // 2^(6-2) with E = ABC, F = BCD: words ABCE, BCDF and their product ADEF (by hand).
         let g = from_generators(6, &["F=BCD".into(), "E = ABC".into()]).unwrap();
         assert_eq!(g.defining_relation(), "I = ABCE = ADEF = BCDF");
-        for bad in ["D = AB", "E = ABC", "D = ABE", "D ABC", "D = AA"] {
-            let r = from_generators(4, &[bad.into()]);
-            assert!(
-                bad == "D = AB" && r.is_ok() || bad != "D = AB" && r.is_err(),
-                "{bad}"
-            );
+        // D = AB is a valid (resolution III) generator; the rest name no added factor, a
+        // factor that is not basic, no '=', a repeated letter or a single factor.
+        assert_eq!(
+            from_generators(4, &["D = AB".into()]).unwrap().resolution(),
+            Some(3)
+        );
+        for bad in ["E = ABC", "D = ABE", "D ABC", "D = AA", "D = A"] {
+            assert!(from_generators(4, &[bad.into()]).is_err(), "{bad}");
         }
-        assert!(from_generators(4, &["D = A".into()]).is_err());
     }
 
     #[test]
