@@ -1,5 +1,5 @@
 //! Benchmarks of the penetration model: one trajectory (the shipped default parameter set, and the
-//! same set with tunnel shank contact), one critical angle (the default set) and, once, the full map (4 noses x 3 materials x 41 velocities,
+//! same set with tunnel shank contact), one critical angle (the default set and issue 12's joint set) and, once, the full map (4 noses x 3 materials x 41 velocities,
 //! 600-1000 m/s) on every core with rayon. `cargo bench --bench model`.
 //!
 //! If `RICOCHET_PY_REFERENCE` names a folder holding the Python prototype (`proto.py`, needs numpy
@@ -69,6 +69,21 @@ fn bench(c: &mut Criterion) {
     for nose in ["flat", "ogive"] {
         let prep = prepared(nose);
         g.bench_function(format!("{nose} steel 900 m/s"), |b| {
+            b.iter(|| critical::search(&prep, black_box(900.0)).expect("critical"))
+        });
+    }
+    // Issue 12's joint set (eroding nose, layer by tan(obliquity)): its flat nose has the
+    // near-grazing penetration band, whose long shots are what a critical angle costs there.
+    let joint = ModelParams::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/params/joint-eroding-tangent.toml"
+    )))
+    .expect("joint set");
+    for nose in ["flat", "ogive"] {
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::from_name(nose).expect("nose")))
+            .expect("projectile");
+        let prep = Prepared::new(&p, &Target::c40(), &joint).expect("prepared");
+        g.bench_function(format!("{nose} steel 900 m/s (joint set)"), |b| {
             b.iter(|| critical::search(&prep, black_box(900.0)).expect("critical"))
         });
     }

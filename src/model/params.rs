@@ -231,8 +231,14 @@ pub struct ModelParams {
     pub n_theta_half: usize,
     /// Relative tolerance of the adaptive integrator.
     pub rtol: f64,
-    /// Largest step, in the time the projectile takes to travel this many calibres at impact.
+    /// Largest step, in the time the projectile takes to travel this many calibres at impact
+    /// (at its current speed with `max_step_at_current_speed`).
     pub max_step_calibres: f64,
+    /// Cap the step by `max_step_calibres` of travel at the current speed rather than at the
+    /// impact speed (false: the cap of every set made before issue 12's second session). A
+    /// slow tail in a layer without strength then takes steps of the same path length, not of
+    /// the same time (params/README.md, "Speed of the joint set").
+    pub max_step_at_current_speed: bool,
     /// Hard cap on simulated time, s.
     pub t_max_s: f64,
     /// Hard cap on integrator steps.
@@ -356,6 +362,7 @@ impl ModelParams {
             n_theta_half: 8,
             rtol: 1e-5,
             max_step_calibres: 5.0,
+            max_step_at_current_speed: false,
             t_max_s: 0.05,
             max_steps: 200_000,
             v_stop_m_s: 5.0,

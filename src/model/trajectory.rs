@@ -301,6 +301,13 @@ impl Prepared {
             if let Some(e) = flight.before_step(&dp)? {
                 break e;
             }
+            if prm.max_step_at_current_speed {
+                // The step cap is `max_step_calibres` of travel at the current speed (never
+                // below `v_stop_m_s`, where the shot ends): a body slowed to a tenth of its
+                // impact speed may take steps ten times longer in time for the same path.
+                dp.h_max = prm.max_step_calibres * d / dp.y[2].hypot(dp.y[3]).max(prm.v_stop_m_s);
+                dp.h = dp.h.min(dp.h_max);
+            }
             let step: Step = dp.step(&mut rhs)?;
             if let Some(t) = &tunnel {
                 t.borrow_mut().push(&step.y1);
@@ -351,5 +358,64 @@ impl Prepared {
         }
         shot.warnings.extend(e.note.clone());
         shot
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::model::geometry::{Nose, Projectile, ProjectileSpec};
+    use crate::model::{Mode, ModelParams, Prepared, Target};
+
+    /// Issue 12's joint set (eroding nose, strengthless layer by tan(obliquity)).
+    fn joint() -> ModelParams {
+        ModelParams::from_toml(
+            include_str!("../../params/joint-eroding-tangent.toml"),
+            "params/joint-eroding-tangent.toml",
+        )
+        .expect("the joint set loads")
+    }
+
+    #[test]
+    fn the_current_speed_step_cap_follows_a_slow_tail_in_few_steps_to_the_same_depth() {
+        // The flat steel body at 900 m/s and 85 deg slows for about 0.085 s in the joint set's
+        // strengthless layer and embeds. Reference: the impact-speed cap a tenth as long and
+        // rtol 1e-8 (472 steps). The current-speed cap at rtol 1e-7 must land within 0.5 % of
+        // it in far fewer steps than the impact-speed cap at the same rtol.
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::Flat)).expect("projectile");
+        let run = |prm: ModelParams| {
+            Prepared::new(&p, &Target::c40(), &prm)
+                .expect("prepared")
+                .shot(900.0, 85.0, Mode::Full, None)
+                .expect("shot")
+        };
+        let reference = run(ModelParams {
+            rtol: 1e-8,
+            max_step_calibres: 0.5,
+            ..joint()
+        });
+        let by_impact = run(ModelParams {
+            rtol: 1e-7,
+            max_step_at_current_speed: false,
+            ..joint()
+        });
+        let by_current = run(ModelParams {
+            rtol: 1e-7,
+            max_step_at_current_speed: true,
+            ..joint()
+        });
+        assert_eq!(by_current.outcome, reference.outcome);
+        let rel = (by_current.depth_m / reference.depth_m - 1.0).abs();
+        assert!(
+            rel < 5e-3,
+            "{} vs {} m",
+            by_current.depth_m,
+            reference.depth_m
+        );
+        assert!(
+            5 * by_current.steps < by_impact.steps,
+            "{} vs {} steps",
+            by_current.steps,
+            by_impact.steps
+        );
     }
 }
