@@ -227,7 +227,7 @@ mod tests {
     #[test]
     fn runs_on_disk_find_the_repeats_of_a_sort_in_memory() {
         // A linear congruential sequence folded to 500 values: 2000 hashes with many repeats,
-        // some three or more times, and u64::MAX / 0 at the edges.
+        // some three or more times, u64::MAX twice and 0 at the edges, 1e6 (outside the fold) once.
         let mut x: u64 = 12345;
         let mut v: Vec<u64> = (0..2000)
             .map(|_| {
@@ -237,9 +237,9 @@ mod tests {
                 (x >> 33) % 500
             })
             .collect();
-        v.extend([u64::MAX, 0, u64::MAX, 7]);
+        v.extend([u64::MAX, 0, u64::MAX, 1_000_000]);
         let expected = in_memory(&v);
-        assert!(expected.contains(&u64::MAX) && !expected.contains(&7));
+        assert!(expected.contains(&u64::MAX) && !expected.contains(&1_000_000));
         for run_len in [1, 2, 3, 7, 64, 1999, 2004, 5000] {
             let mut r = RepeatedHashes::new(run_len);
             for &h in &v {
