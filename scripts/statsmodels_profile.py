@@ -14,7 +14,8 @@ tests/stats_cli.rs): `critical-angle --data SHOTS --covariate velocity_m_s --at 
    probit and cloglog links; the profile penalised-likelihood intervals (logistf's) of each
    coefficient and of x_50 at 900 m/s by constrained maximisation and brentq.
 
-Run:  pip install statsmodels scipy && python3 scripts/statsmodels_profile.py
+Run:  pip install statsmodels scipy && python3 scripts/statsmodels_profile.py [--firth-only [LINK...]]
+(statsmodels 0.15, scipy 1.17; the Firth part takes minutes: nested optimisations.)
 """
 import json
 import pathlib
@@ -51,7 +52,10 @@ def root(f, centre, step, sign):
         if np.isnan(fo):
             return None  # the optimiser failed this far out: reported as open
         if fo > 0:
-            return optimize.brentq(f, min(inner, outer), max(inner, outer), xtol=1e-13, rtol=1e-15)
+            try:
+                return optimize.brentq(f, min(inner, outer), max(inner, outer), xtol=1e-13, rtol=1e-15)
+            except ValueError:
+                return None  # the optimiser failed inside the bracket: reported as open
         inner, s = outer, 2 * s
     return None
 
@@ -96,7 +100,8 @@ def loglik_weight(link, eta, y):
 def penalised(link, X, y, b):
     ll, w = loglik_weight(link, X @ b, y)
     sign, logdet = np.linalg.slogdet(X.T @ (w[:, None] * X))
-    return ll + 0.5 * logdet if sign > 0 else -np.inf
+    value = ll + 0.5 * logdet if sign > 0 else -np.inf
+    return value if np.isfinite(value) else -np.inf
 
 
 def maximise(fun, start):
@@ -151,4 +156,5 @@ def firth_case(link):
 import sys
 if "--firth-only" not in sys.argv:
     print(json.dumps({"mle": {k: mle_case(k) for k in LINKS}}, indent=1), flush=True)
-print(json.dumps({"firth": {k: firth_case(k) for k in LINKS}}, indent=1))
+links = [a for a in sys.argv[1:] if a in LINKS] or list(LINKS)
+print(json.dumps({"firth": {k: firth_case(k) for k in links}}, indent=1))

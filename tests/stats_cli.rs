@@ -874,3 +874,91 @@ fn velocity_covariate_binary_fit_matches_statsmodels() {
         );
     }
 }
+
+#[test]
+fn firth_fit_of_separated_shots_has_profile_penalised_intervals() {
+    // tests/data/shots_separated.csv: ricochet exactly when obliquity > 63 - 0.04 (v - 800), no
+    // maximum-likelihood estimate. Expected values from scripts/statsmodels_profile.py
+    // ("firth": the penalised likelihood l + 1/2 log det X'WX written out with numpy, maximised
+    // by scipy BFGS + Powell, profile bounds by brentq; two runs of it agree to 1e-7, so 6
+    // digits are asked). By the data's symmetry (x, v) -> (118 - x, 1800 - v) with the outcomes
+    // flipped, x50 at 900 m/s is 59 exactly for the two symmetric links, and its interval is
+    // symmetric about 59 (57.2587 + 60.7413 = 118).
+    // None: a far end of a coefficient's interval that is not checked. There the penalised
+    // profile runs along a flat ridge and neither maximiser is reliable: a multi-start scipy
+    // search (Nelder-Mead, Powell, BFGS from five starts) finds higher constrained maxima than
+    // both at the logit velocity bound (LR 3.81 at ricochet's 0.19297, 3.29 at the script's
+    // 0.17168) and at ricochet's cloglog slope (LR 2.39 at 3.0403) and intercept (2.44 at
+    // -293.42) bounds, so those ends are too narrow in both (README, known limits).
+    let f = data("shots_separated.csv");
+    let cases = [
+        (
+            "logit",
+            [-112.28448303537289, 1.1840146791632786, 0.04714179658507984],
+            [57.02126498153361, 0.5942036198804213, 0.02587705297926854],
+            [
+                [Some(-365.8569452490821), Some(-32.381107331460505)],
+                [Some(0.3466468397269282), Some(4.116177803047531)],
+                [Some(0.010246901212368185), None],
+            ],
+            [59.0, 57.25872230397465, 60.74127769602535],
+        ),
+        (
+            "probit",
+            [-63.54686617346465, 0.6704317241861129, 0.026657104938404022],
+            [29.418868123666083, 0.3054155549086825, 0.013540019408940613],
+            [
+                [None, Some(-20.41338593104222)],
+                [Some(0.2192791471031133), None],
+                [Some(0.006168639932416618), Some(0.11035358167526095)],
+            ],
+            [59.0, 57.22808976515999, 60.771910234840014],
+        ),
+        (
+            "cloglog",
+            [-62.66393143873264, 0.6553386283932489, 0.02620896729730339],
+            [28.834961646930086, 0.29806763262634306, 0.01332955248546505],
+            [
+                [None, Some(-21.380162723305535)],
+                [Some(0.2286655845677506), None],
+                [Some(0.006230488104655946), None],
+            ],
+            [59.06770373888233, 57.076285143361694, 60.80225897054654],
+        ),
+    ];
+    for (link, est, se, term_ci, at) in cases {
+        let out = run(&[
+            "critical-angle",
+            "--data",
+            &f,
+            "--covariate",
+            "velocity_m_s",
+            "--at",
+            "velocity_m_s=900",
+            "--link",
+            link,
+            "--format",
+            "json",
+        ]);
+        let v = json(&out);
+        let g = &v[0];
+        assert_eq!(g["method"], "firth", "{link}");
+        assert_eq!(g["ci_method"], "profile penalised likelihood", "{link}");
+        for j in 0..3 {
+            let t = &g["terms"][j];
+            assert!(agree(&t["estimate"], est[j], 6), "{link}: {t}");
+            assert!(agree(&t["std_error"], se[j], 6), "{link}: {t}");
+            for (k, end) in ["ci_low", "ci_high"].iter().enumerate() {
+                if let Some(want) = term_ci[j][k] {
+                    assert!(agree(&t[end], want, 6), "{link} {end}: {t}");
+                }
+            }
+        }
+        let a = &g["at"][0];
+        assert!(agree(&a["critical_obliquity_deg"], at[0], 7), "{link}: {a}");
+        assert!(
+            agree(&a["ci_low"], at[1], 7) && agree(&a["ci_high"], at[2], 7),
+            "{link}: {a}"
+        );
+    }
+}
