@@ -446,3 +446,81 @@ fn range_anova_and_a_study_give_the_same_least_squares_means_on_unbalanced_data(
     assert_eq!(rb["basis"], "least-squares");
     assert_eq!(rb["means"], b["means"]);
 }
+
+/// `regress` and `anova` give observation diagnostics in one shape (issue 14: one name and type
+/// per quantity). Expected values: statsmodels 0.15 `ols("y ~ x").get_influence()` on
+/// tests/data/regress_lof.csv (rows 0, 5 and 11: fitted, internally and externally studentized
+/// residual, hat diagonal, Cook's distance).
+#[test]
+fn regress_diagnostics_have_the_shape_of_anova_and_match_statsmodels() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/regress_lof.csv");
+    let v = json(&[
+        "regress",
+        data.to_str().unwrap(),
+        "--y",
+        "y",
+        "--x",
+        "x",
+        "--format",
+        "json",
+    ]);
+    let obs = v["diagnostics"]["observations"].as_array().unwrap();
+    assert_eq!(obs.len(), 12);
+    let want = [
+        (
+            0,
+            2.952293783303731,
+            -1.2376283869075095,
+            -1.2758922963976567,
+            0.22557726465364109,
+            0.22308365947026257,
+        ),
+        (
+            5,
+            3.7717566607460036,
+            2.329094310647464,
+            3.2666124032850203,
+            0.0905861456483126,
+            0.27017450752188443,
+        ),
+        (
+            11,
+            5.41068241563055,
+            -0.20352696014476432,
+            -0.1934837797412492,
+            0.3321492007104795,
+            0.010300721802631255,
+        ),
+    ];
+    let close = |a: &Value, b: f64| (a.as_f64().unwrap() - b).abs() <= 1e-9 * b.abs().max(1.0);
+    for (i, fitted, r, t, h, d) in want {
+        let o = &obs[i];
+        assert!(
+            close(&o["fitted"], fitted) && close(&o["standardized"], r),
+            "{o}"
+        );
+        assert!(
+            close(&o["studentized"], t) && close(&o["leverage"], h),
+            "{o}"
+        );
+        assert!(close(&o["cooks_d"], d), "{o}");
+    }
+    // The file's first data row is line 4 (two comment lines, then the header).
+    assert_eq!(obs[0]["line"], 4);
+    let anova = json(&[
+        "anova",
+        data.to_str().unwrap(),
+        "--response",
+        "y",
+        "--factors",
+        "x",
+        "--diagnostics",
+        "--format",
+        "json",
+    ]);
+    let keys = |o: &Value| o.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(
+        keys(&obs[0]),
+        keys(&anova["diagnostics"]["observations"][0])
+    );
+}

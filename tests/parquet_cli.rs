@@ -40,6 +40,17 @@ fn json_without_notes(args: &[&str]) -> Value {
     let mut v: Value = serde_json::from_str(&out).unwrap();
     if let Some(o) = v.as_object_mut() {
         o.remove("notes");
+        // A CSV row's line counts its file's comment lines; a Parquet row's is its row number
+        // plus the header's line, so the two files' observation lines differ by design.
+        if let Some(obs) = o
+            .get_mut("diagnostics")
+            .and_then(|d| d.get_mut("observations"))
+            .and_then(Value::as_array_mut)
+        {
+            obs.iter_mut()
+                .filter_map(Value::as_object_mut)
+                .for_each(|ob| drop(ob.remove("line")));
+        }
     }
     v
 }

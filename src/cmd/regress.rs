@@ -184,6 +184,7 @@ fn print_report_json(report: &RegressReport) -> CmdResult {
         "leverages": fit.leverages,
         "standardized_residuals": report.standardized_residuals,
         "cooks_d": report.cooks_d,
+        "diagnostics": { "observations": report.observations },
         "vif": report.vif,
         "lack_of_fit": report.lack_of_fit,
     }))

@@ -7,7 +7,7 @@
 //!     [--format table|json|csv|markdown]
 //! ```
 //! JSON: `{"by": [...], "groups": [{<by columns>, "n", "mean_velocity_m_s", "sd_velocity_m_s",
-//! "cv_percent", "mean_impact_velocity_m_s"}], "charge_regression": {...} | null,
+//! "cv_pct", "mean_impact_velocity_m_s"}], "charge_regression": {...} | null,
 //! "rejected": [...]}`. The regression is the statistics engine's polynomial fit of each good
 //! shot's velocity on `charge_g`; it is left out (with a note) when the log has no charge column
 //! or the fit is not possible.
@@ -145,7 +145,7 @@ pub fn run(args: SummaryArgs) -> CmdResult {
         "n",
         "mean_velocity_m_s",
         "sd_velocity_m_s",
-        "cv_percent",
+        "cv_pct",
         "mean_impact_velocity_m_s",
     ]);
     let num = |x: Option<f64>, decimals: usize| number_cell(args.format, x, decimals);

@@ -31,7 +31,8 @@ pub struct GroupSummary {
     pub mean_velocity_m_s: f64,
     /// Sample SD of the measured velocity, m/s (None with one shot).
     pub sd_velocity_m_s: Option<f64>,
-    /// Coefficient of variation, percent (None with one shot).
+    /// Coefficient of variation, percent (None with one shot; `cv_pct` in JSON, as every percent).
+    #[serde(rename = "cv_pct")]
     pub cv_percent: Option<f64>,
     /// Mean impact velocity, m/s (None when no shot has one).
     pub mean_impact_velocity_m_s: Option<f64>,

@@ -12,6 +12,7 @@
 //!   `g - p` df, `F = MS_lof / MS_pe` (the F test of the fit against the group-means model).
 
 use super::dd::Dd;
+use super::diagnostics::Observation;
 use super::factorial::{decimal_column, FactorialError};
 use super::regress::{self, Design, Fit, Inverse, Prediction};
 use super::StatsError;
@@ -126,6 +127,9 @@ pub struct RegressReport {
     pub standardized_residuals: Vec<Option<f64>>,
     /// Cook's distances.
     pub cooks_d: Vec<Option<f64>>,
+    /// The same diagnostics one object per observation, in the shape `anova --diagnostics`
+    /// gives them (line, fitted, residual, standardized, studentized, leverage, cooks_d).
+    pub observations: Vec<Observation>,
 }
 
 /// Parses `--predict` texts into points: with one predictor every comma-separated value is a
@@ -271,6 +275,8 @@ pub fn run(table: &Table, request: &RegressRequest) -> Result<RegressReport, Reg
     };
     let lack_of_fit = lack_of_fit(&design, &y, weights.as_deref(), &fit);
     let (standardized_residuals, cooks_d) = influence(&fit, weights.as_deref());
+    let lines = (table.lines().len() == y.len()).then(|| table.lines());
+    let observations = observations(&fit, &y, &standardized_residuals, &cooks_d, lines);
     Ok(RegressReport {
         fit,
         predictions,
@@ -279,7 +285,39 @@ pub fn run(table: &Table, request: &RegressRequest) -> Result<RegressReport, Reg
         lack_of_fit,
         standardized_residuals,
         cooks_d,
+        observations,
     })
+}
+
+/// One diagnostics object per observation: the fitted value `y - residual`, and the externally
+/// studentized residual `t_i = r_i sqrt((n - p - 1) / (n - p - r_i^2))` from the standardized
+/// one `r_i` (Belsley, Kuh and Welsch 1980, as `anova --diagnostics` computes it).
+fn observations(
+    fit: &Fit,
+    y: &[Dd],
+    standardized: &[Option<f64>],
+    cooks_d: &[Option<f64>],
+    lines: Option<&[u64]>,
+) -> Vec<Observation> {
+    let df = fit.df_residual as f64;
+    (0..fit.residuals.len())
+        .map(|i| {
+            let r = standardized[i];
+            let t = r.and_then(|r| {
+                let d = df - r * r;
+                (fit.df_residual > 1 && d > 0.0).then(|| r * ((df - 1.0) / d).sqrt())
+            });
+            Observation {
+                line: lines.and_then(|l| l.get(i).copied()),
+                fitted: y[i].to_f64() - fit.residuals[i],
+                residual: fit.residuals[i],
+                standardized: r,
+                studentized: t,
+                leverage: fit.leverages[i],
+                cooks_d: cooks_d[i],
+            }
+        })
+        .collect()
 }
 
 /// The model's columns as the coefficients name them (powers for a polynomial).
