@@ -332,6 +332,8 @@ fn a_fraction_fits_main_effects_and_reports_its_aliases() {
     assert_eq!(m["df_residual"], 3);
     close(coefficient(&r, "charge_g").0, 3.0, 1e-12, "A");
     close(coefficient(&r, "yaw_deg").0, 0.5, 1e-12, "C");
+    // A two-level text factor is coded -1/+1 too (flat, ogive): its coefficient is B's.
+    close(coefficient(&r, "nose").0, -2.0, 1e-12, "B");
     let props = m["properties"].as_array().unwrap();
     assert!(
         props

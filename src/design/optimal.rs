@@ -443,10 +443,52 @@ pub fn optimal_with_pairs(
     optimal_by(&req, &|pt| model_row_pairs(&req.factors, pairs, pt))
 }
 
+/// Most points of the candidate set (the full factorial of the levels, before exclusions):
+/// each exchange pass scans them all for every run.
+pub const MAX_CANDIDATES: usize = 100_000;
+/// Most runs of an optimal design.
+pub const MAX_RUNS: usize = 10_000;
+/// Most random starts of the exchange.
+pub const MAX_STARTS: usize = 1000;
+
+/// Refuses a request beyond [`MAX_CANDIDATES`], [`MAX_RUNS`] or [`MAX_STARTS`] before any
+/// point is built.
+pub fn check_limits(req: &Request) -> Result<(), DesignError> {
+    let full = req
+        .factors
+        .iter()
+        .try_fold(1usize, |acc, f| acc.checked_mul(f.levels.len()))
+        .filter(|&n| n <= MAX_CANDIDATES);
+    if full.is_none() {
+        return Err(DesignError::Spec(format!(
+            "the full factorial of the levels ({}) has more than {MAX_CANDIDATES} candidate points",
+            req.factors
+                .iter()
+                .map(|f| f.levels.len().to_string())
+                .collect::<Vec<_>>()
+                .join(" x ")
+        )));
+    }
+    if req.runs > MAX_RUNS {
+        return Err(DesignError::Spec(format!(
+            "{} runs: expected at most {MAX_RUNS}",
+            req.runs
+        )));
+    }
+    if req.starts > MAX_STARTS {
+        return Err(DesignError::Spec(format!(
+            "{} starts: expected at most {MAX_STARTS}",
+            req.starts
+        )));
+    }
+    Ok(())
+}
+
 fn optimal_by(
     req: &Request,
     row: &dyn Fn(&[usize]) -> Vec<f64>,
 ) -> Result<OptimalDesign, DesignError> {
+    check_limits(req)?;
     let pts = candidates(&req.factors, &req.exclusions);
     let p = row(&vec![0; req.factors.len()]).len();
     if pts.is_empty() {
@@ -575,6 +617,35 @@ mod tests {
             seed: 1,
             starts: 10,
         }
+    }
+
+    #[test]
+    fn limits_are_refused_before_any_point_is_built() {
+        let big = OptFactor::parse(&format!(
+            "a={}",
+            (0..1000)
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        ))
+        .unwrap();
+        let req = Request {
+            factors: vec![
+                big.clone(),
+                OptFactor {
+                    name: "b".into(),
+                    ..big
+                },
+            ],
+            exclusions: Vec::new(),
+            runs: 10,
+            model: Model::Main,
+            criterion: Criterion::D,
+            seed: 1,
+            starts: 1,
+        };
+        let e = optimal(&req).unwrap_err().to_string();
+        assert!(e.contains("1000 x 1000") && e.contains("100000"), "{e}");
     }
 
     #[test]

@@ -810,21 +810,18 @@ fn optimal_design(
         .collect::<Result<Vec<_>, _>>()
         .map_err(engine_error(study, "exclude"))?;
     let starts = d.starts.unwrap_or(20);
-    if !(1..=1000).contains(&starts) {
+    if !(1..=optimal::MAX_STARTS).contains(&starts) {
         return Err(key_error(
             study,
             "starts",
-            format!("starts = {starts}: expected 1 to 1000"),
+            format!("starts = {starts}: expected 1 to {}", optimal::MAX_STARTS),
         ));
     }
-    if runs > crate::design::runsheet::MAX_SHEET_RUNS {
+    if runs > optimal::MAX_RUNS {
         return Err(key_error(
             study,
             "runs",
-            format!(
-                "runs = {runs}: expected at most {}",
-                crate::design::runsheet::MAX_SHEET_RUNS
-            ),
+            format!("runs = {runs}: expected at most {}", optimal::MAX_RUNS),
         ));
     }
     let req = optimal::Request {

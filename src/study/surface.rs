@@ -34,6 +34,17 @@ struct Columns {
     cols: Vec<Vec<(String, Vec<f64>)>>,
 }
 
+/// The contrasts of level `l` of a categorical factor with `n` levels: -1/+1 for two levels
+/// (as a numeric factor's low/high, so a coefficient is half the effect), else orthonormal
+/// (Helmert) contrasts.
+fn contrast(n: usize, l: usize) -> Vec<f64> {
+    if n == 2 {
+        vec![if l == 0 { -1.0 } else { 1.0 }]
+    } else {
+        helmert(n)[l].clone()
+    }
+}
+
 /// The coded value(s) of factor `f` in run `r`: one number for a numeric factor, the
 /// orthonormal contrasts of its level for a categorical one.
 fn coded(plan: &Plan, model: &DesignModel, r: usize, f: usize) -> Vec<f64> {
@@ -42,7 +53,7 @@ fn coded(plan: &Plan, model: &DesignModel, r: usize, f: usize) -> Vec<f64> {
             let v: f64 = plan.label(r, f).trim().parse().unwrap_or(centre);
             vec![(v - centre) / half_range]
         }
-        FactorCoding::Categorical => helmert(plan.factors[f].levels.len())[plan.runs[r][f]].clone(),
+        FactorCoding::Categorical => contrast(plan.factors[f].levels.len(), plan.runs[r][f]),
     }
 }
 
@@ -322,9 +333,7 @@ fn level_means(plan: &Plan, model: &DesignModel, c: &Columns, fit: &regress::Fit
                             let v: f64 = plan.factors[f].levels[l].trim().parse().unwrap_or(centre);
                             vec![(v - centre) / half_range]
                         }
-                        FactorCoding::Categorical => {
-                            helmert(plan.factors[f].levels.len())[l].clone()
-                        }
+                        FactorCoding::Categorical => contrast(plan.factors[f].levels.len(), l),
                     };
                     let mut at = 1;
                     let mut y = coef[0];
