@@ -41,8 +41,10 @@ fn read_sheet(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 
 const CONDITION: &str = "nose=ogive,material=35CrMnSi,velocity_m_s=900";
 
-fn model_critical() -> f64 {
-    let v = json_of(&run(&[
+/// `ricochet critical-angle` for CONDITION (with `extra` flags): the physics angle, and the
+/// calibrated prediction's mean and sd (None without a discrepancy fit in the set).
+fn model_angle(extra: &[&str]) -> (f64, Option<(f64, f64)>) {
+    let mut args = vec![
         "critical-angle",
         "--nose",
         "ogive",
@@ -52,15 +54,33 @@ fn model_critical() -> f64 {
         "900",
         "--format",
         "json",
-    ]));
-    v["critical_obliquity_deg"].as_f64().unwrap()
+    ];
+    args.extend_from_slice(extra);
+    let v = json_of(&run(&args));
+    let p = &v["prediction"];
+    let prediction = (!p.is_null()).then(|| {
+        (
+            p["mean_deg"].as_f64().unwrap(),
+            p["sd_deg"].as_f64().unwrap(),
+        )
+    });
+    (v["critical_obliquity_deg"].as_f64().unwrap(), prediction)
+}
+
+/// The centre of a model-seeded start: the default set's calibrated predictive mean (the set
+/// has a discrepancy fit), as `ricochet critical-angle` prints it.
+fn model_critical() -> f64 {
+    model_angle(&[])
+        .1
+        .expect("the default set has a discrepancy fit")
+        .0
 }
 
 #[test]
 fn empty_history_gives_the_model_seeded_first_shot() {
     // A header-only log is an empty history; with --condition and no bracket, Neyer's and
-    // Bruceton's first shot is the bracket's midpoint, which seeding puts at the model's critical
-    // angle (read independently from `ricochet critical-angle`).
+    // Bruceton's first shot is the bracket's midpoint, which seeding puts at the model's
+    // predictive mean (read independently from `ricochet critical-angle`'s `prediction`).
     let theta = model_critical();
     for method in ["neyer", "bruceton", "langlie"] {
         let v = json_of(&run(&[
@@ -753,9 +773,27 @@ fn bayes_next_starts_at_the_predictive_mean_and_prints_a_table() {
     let history = dir.path().join("shots.csv");
     std::fs::write(&history, "obliquity_deg,outcome\n").unwrap();
     let v = next_json("bayes", &history, &["--condition", CONDITION]);
-    let theta = model_critical();
+    // The prior is the calibrated prediction of `critical-angle`, and says so.
+    let (physics, prediction) = model_angle(&[]);
+    let (theta, sd) = prediction.expect("the default set has a discrepancy fit");
     assert_eq!(v["predictive"]["mean_deg"].as_f64().unwrap(), theta);
-    assert_eq!(v["predictive"]["sd_deg"].as_f64().unwrap(), 3.6);
+    assert_eq!(v["predictive"]["sd_deg"].as_f64().unwrap(), sd);
+    assert_eq!(v["predictive"]["physics_deg"].as_f64().unwrap(), physics);
+    assert_eq!(v["predictive"]["basis"], "calibrated-prediction");
+    assert_eq!(v["prior"]["mu"]["sd"].as_f64().unwrap(), sd);
+    // A set without a discrepancy fit: the physics angle with the stated 3.6 deg.
+    let scab = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("params/table1-scab.toml");
+    let scab = scab.to_str().unwrap();
+    let (physics_scab, none) = model_angle(&["--params", scab]);
+    assert!(none.is_none());
+    let w = next_json(
+        "bayes",
+        &history,
+        &["--condition", CONDITION, "--params", scab],
+    );
+    assert_eq!(w["predictive"]["mean_deg"].as_f64().unwrap(), physics_scab);
+    assert_eq!(w["predictive"]["sd_deg"].as_f64().unwrap(), 3.6);
+    assert_eq!(w["predictive"]["basis"], "physics-fallback");
     assert!(
         (v["next_obliquity_deg"].as_f64().unwrap() - theta).abs() < 0.1,
         "{v}"
@@ -813,13 +851,25 @@ fn compare_puts_bayes_and_the_interval_candidates_side_by_side() {
         }
     }
     let b = &v["comparison"]["bayes"][0];
-    // sigma 2 deg (default scatter), tau 3.6 deg: 1.6 (2 / 3.6)^2 = 0.4848 shots.
+    // tau is the calibrated predictive sd of `critical-angle`; sigma 2 deg (default scatter):
+    // the bound sigma^2 / (0.637 tau^2) = (2 / tau)^2 pi / 2 shots.
+    let (_, prediction) = model_angle(&[]);
+    let (mean, tau) = prediction.expect("the default set has a discrepancy fit");
+    let bound = (2.0 / tau).powi(2) * std::f64::consts::FRAC_PI_2;
     assert!(
-        (b["bound_shots"].as_f64().unwrap() - 0.48481).abs() < 1e-4,
-        "{b}"
+        (b["bound_shots"].as_f64().unwrap() - bound).abs() < 1e-9,
+        "{b} vs {bound}"
     );
     assert_eq!(b["misspecified_series"], 4);
-    assert_eq!(v["conditions"][0]["predictive_sd_deg"], 3.6);
+    assert_eq!(
+        v["conditions"][0]["predictive_sd_deg"].as_f64().unwrap(),
+        tau
+    );
+    assert_eq!(
+        v["conditions"][0]["model_critical_deg"].as_f64().unwrap(),
+        mean
+    );
+    assert_eq!(v["conditions"][0]["prior_basis"], "calibrated-prediction");
 }
 
 #[test]

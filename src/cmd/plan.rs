@@ -3,21 +3,24 @@
 //! ```text
 //! ricochet plan next --method bruceton|langlie|neyer|3pod|bayes --history shots.csv
 //!     [--condition nose=ogive,material=35CrMnSi,velocity_m_s=900] [--params params.toml]
-//!     [--low DEG --high DEG] [--sigma-guess DEG] [--prior-width-deg 8] [--prior-sd-deg 3.6]
+//!     [--low DEG --high DEG] [--sigma-guess DEG] [--prior-width-deg 8] [--prior-sd-deg DEG]
 //!     [--target-half-width-deg 2] [--max-shots 60] [--link logit|probit]
 //!     [--interval bayes|lr] [--format table|json|csv|markdown]
 //! ricochet plan compare [--methods bruceton,langlie,neyer,3pod,bayes] [--series 200] [--seed 1]
 //!     [--intervals bayes,lr] [--scatter-deg 2 | --velocity-sd-m-s 10 --yaw-sd-deg 1]
 //!     [--response normal|logistic] [--conditions l9 | --conditions "c1;c2;..." | --condition ...]
-//!     [--prior-sd-deg 3.6] [--model-error-deg DEG] [--target-half-width-deg 2] [--out DIR] [--quiet]
+//!     [--prior-sd-deg DEG] [--model-error-deg DEG] [--target-half-width-deg 2] [--out DIR] [--quiet]
+//!     [--no-screen]
 //! ricochet plan sheet [--factor obliquity_deg=55,60,65 ...] [--fixed nose=ogive,velocity_m_s=900]
 //!     [--replicates 1] [--seed 1] [--log earlier.csv] [--spacing-m 1.0] --out DIR
 //! ricochet plan sheet --method bayes --condition ... [--history shots.csv] --out DIR
 //! ```
 //! `plan next` prints `next_obliquity_deg`, `stop`, `stop_reason` and `estimate` (null until both
 //! outcomes have occurred). The bracket comes from `--low/--high`, else from the model for
-//! `--condition` (seeding), else the generic 30-89 deg; the Bayesian design's prior from the
-//! model's predictive distribution for `--condition`, else the bracket. `plan compare` pools the
+//! `--condition` (seeding, centred on the model's predictive mean), else the generic 30-89 deg;
+//! the Bayesian design's prior from the model's predictive distribution for `--condition` (the
+//! parameter set's calibrated `prediction` when it has a discrepancy fit, else the physics angle
+//! with sd 3.6 deg; `predictive.basis` says which), else the bracket. `plan compare` pools the
 //! nine runs of the paper's L9 study (read from the embedded designs/xue2016-l9.toml) by default.
 //! This file parses, calls [`crate::plan`] and prints.
 
@@ -30,7 +33,7 @@ use crate::io::{refuse_to_overwrite, write_atomic};
 use crate::model::ModelError;
 use crate::plan::history::read_history;
 use crate::plan::next::{self as plan_next, NextAnswer, NextRequest, GENERIC_BRACKET_DEG};
-use crate::plan::prior::{PhysicsPrior, PriorSource};
+use crate::plan::prior::{ModelPrior, Predictive, PriorBasis, PriorSource};
 use crate::plan::scatter::derived_scatter_deg;
 use crate::plan::seed::{self, Condition};
 use crate::plan::simulate::{
@@ -47,8 +50,11 @@ use std::path::{Path, PathBuf};
 const INTERVAL_HELP: &str = "Interval methods to compare, each also the stop rule's interval of its rows: \
 bayes (default: the 95 % equal-tailed posterior interval, mu flat on 0-89.9 deg for the classical designs \
 or the design's prior for bayes, log sigma ~ N(ln sigma-guess, 1)) or lr (profile likelihood ratio). \
-Measured at the stop by `plan compare --series 200 --seed 1 --intervals bayes,lr`: bayes covers \
-96.9-99.3 % in every method and start (1800 series a row), lr 51-75 % (`--series 40`)";
+Measured at the stop by `plan compare --series 200 --seed 1`: bayes covers at least 94 % in every \
+method and start (1800 series a row; figures in the README). lr does not hold its level: its \
+profile intervals cover 89-98 % at the stop, but a series whose outcomes never overlap stops on \
+the bracket (the sharp-transition rule), which misses a smooth curve's median in most such stops \
+(columns sharp_stop_pct and sharp_coverage_pct)";
 
 /// `plan` arguments.
 #[derive(Debug, Clone, Args)]
@@ -88,8 +94,9 @@ pub struct DecisionArgs {
     /// Half-width of the model-seeded bracket, deg.
     #[arg(long, default_value_t = seed::DEFAULT_PRIOR_WIDTH_DEG)]
     pub prior_width_deg: f64,
-    /// Sd of the model's predictive distribution (the Bayesian design's prior), deg; default
-    /// 3.6, the calibrated set's RMS error on the paper's Table 1.
+    /// Sd of the Bayesian design's prior, deg, replacing the model's predictive sd (default: the
+    /// calibrated prediction's sd when the parameter set has a discrepancy fit, else 3.6, the
+    /// default set's RMS error on the paper's Table 1).
     #[arg(long)]
     pub prior_sd_deg: Option<f64>,
     /// Stop when the 95 % interval is within this of the estimate, deg.
@@ -101,8 +108,9 @@ pub struct DecisionArgs {
     /// Link of the fit.
     #[arg(long, value_enum, default_value_t = Link::Logit)]
     pub link: Link,
-    /// Interval of the estimate and the stop rule: bayes (95 % posterior interval, covers
-    /// 96.9-99.3 % at the stop in `plan compare`) or lr (profile likelihood ratio, 51-75 %).
+    /// Interval of the estimate and the stop rule: bayes (95 % posterior interval, covers at
+    /// least 94 % at the stop in `plan compare`) or lr (profile likelihood ratio; undercovers:
+    /// a stop on a bracket without overlapping outcomes misses a smooth curve's median).
     #[arg(long, value_enum, default_value_t = IntervalMethod::Bayes)]
     pub interval: IntervalMethod,
 }
@@ -169,7 +177,9 @@ pub struct CompareArgs {
     #[arg(long)]
     pub params: Option<PathBuf>,
     /// Sd of the model's predictive distribution, deg (the Bayesian design's prior, and the
-    /// spread of the truths); default 3.6, the calibrated set's RMS error on the paper's Table 1.
+    /// spread of the truths), replacing the predictive sd (default: the calibrated prediction's
+    /// sd per condition when the parameter set has a discrepancy fit, else 3.6, the default
+    /// set's RMS error on the paper's Table 1).
     #[arg(long)]
     pub prior_sd_deg: Option<f64>,
     /// Standard deviation of the model's error against the truth, deg (default: the predictive
@@ -203,6 +213,11 @@ pub struct CompareArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Compute the interval at every shot instead of behind the cheap screens (the Wald
+    /// half-width or half the bracket within twice the target, then a lower bound of the
+    /// posterior half-width): slower, for checking that the screens change no result.
+    #[arg(long)]
+    pub no_screen: bool,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -283,8 +298,8 @@ pub fn run(args: PlanArgs) -> CmdResult {
 }
 
 /// The predictive prior source of the flags.
-fn prior_source(params: Option<&Path>, sd: Option<f64>) -> Result<PhysicsPrior, CliError> {
-    let p = PhysicsPrior::new(params);
+fn prior_source(params: Option<&Path>, sd: Option<f64>) -> Result<ModelPrior, CliError> {
+    let p = ModelPrior::new(params);
     match sd {
         Some(sd) => p.with_sd(sd).map_err(plan_err),
         None => Ok(p),
@@ -503,25 +518,25 @@ fn compare_options(
     a: &CompareArgs,
     parsed: &[Condition],
     source: &dyn PriorSource,
-) -> Result<(CompareOptions, String, String), CliError> {
+) -> Result<(CompareOptions, String, Vec<Predictive>), CliError> {
     if a.model_error_deg
         .is_some_and(|e| !(e.is_finite() && e >= 0.0))
     {
         return Err(CliError::input("--model-error-deg: expected a number >= 0"));
     }
     let mut cases = Vec::new();
-    let (mut scatter_source, mut prior_source) = (String::new(), String::new());
+    let (mut scatter_source, mut predictives) = (String::new(), Vec::new());
     for c in parsed {
         let p = source.predictive(c).map_err(plan_err)?;
         let (scatter, s_source) = scatter_of(a, c)?;
         scatter_source = s_source;
-        prior_source = p.source.clone();
         cases.push(CompareCondition {
             label: condition_label(c),
             model_critical_deg: p.mean_deg,
             predictive_sd_deg: p.sd_deg,
             scatter_deg: scatter,
         });
+        predictives.push(p);
     }
     let opt = CompareOptions {
         methods: a.methods.clone(),
@@ -541,8 +556,34 @@ fn compare_options(
             link: crate::plan::symmetric_link(a.link).map_err(plan_err)?,
             interval: IntervalMethod::Bayes,
         },
+        unscreened: a.no_screen,
     };
-    Ok((opt, scatter_source, prior_source))
+    Ok((opt, scatter_source, predictives))
+}
+
+/// Which predictive distributions the conditions' priors came from, in one line.
+fn prior_summary(predictives: &[Predictive]) -> String {
+    let calibrated = predictives
+        .iter()
+        .filter(|p| p.basis == PriorBasis::CalibratedPrediction)
+        .count();
+    let n = predictives.len();
+    let replaced = predictives
+        .iter()
+        .any(|p| p.source.contains("--prior-sd-deg"));
+    let what = match calibrated {
+        c if c == n => "the parameter set's calibrated prediction (mean and sd of its discrepancy fit)".to_string(),
+        0 => format!(
+            "the physics critical angle with the stated sd {} deg (the parameter set has no discrepancy fit)",
+            predictives.first().map_or(f64::NAN, |p| p.sd_deg)
+        ),
+        c => format!("the calibrated prediction at {c} of {n} conditions, the physics angle elsewhere"),
+    };
+    if replaced {
+        format!("{what}; sd replaced by --prior-sd-deg")
+    } else {
+        what
+    }
 }
 
 /// A condition's short label: `nose/material/velocity` (plus any optional keys).
@@ -562,7 +603,7 @@ fn condition_label(c: &Condition) -> String {
 }
 
 /// The header of the comparison table and CSV.
-const COMPARE_HEADER: [&str; 13] = [
+const COMPARE_HEADER: [&str; 15] = [
     "condition",
     "method",
     "start",
@@ -576,6 +617,8 @@ const COMPARE_HEADER: [&str; 13] = [
     "mean_half_width_deg",
     "reduction_pct",
     "mean_shots_to_estimate",
+    "sharp_stop_pct",
+    "sharp_coverage_pct",
 ];
 
 /// The table rows of one set of comparison rows (`label` in the first column).
@@ -607,6 +650,8 @@ fn compare_cells(
                 num(r.mean_half_width, 2),
                 red,
                 num(r.mean_shots_to_estimate, 2),
+                num(r.sharp_stop_pct, 1),
+                number_cell(format, r.sharp_coverage_pct, 1),
             ]
         })
         .collect()
@@ -648,9 +693,13 @@ fn print_compare_preamble(a: &CompareArgs, opt: &CompareOptions, doc: &Value, re
         "conditions: {}",
         doc["condition_set"].as_str().unwrap_or("")
     );
+    println!(
+        "prior and seeded centre: {}",
+        doc["prior_source"].as_str().unwrap_or("")
+    );
     for k in &opt.conditions {
         println!(
-            "  {}: model critical angle {:.2} deg (predictive sd {:.2}), scatter {:.2} deg",
+            "  {}: predictive mean {:.2} deg (sd {:.2}), scatter {:.2} deg",
             k.label, k.model_critical_deg, k.predictive_sd_deg, k.scatter_deg
         );
     }
@@ -702,7 +751,7 @@ fn run_compare(a: CompareArgs) -> CmdResult {
         .collect::<Result<_, _>>()
         .map_err(plan_err)?;
     let source = prior_source(a.params.as_deref(), a.prior_sd_deg)?;
-    let (opt, scatter_source, prior_source_text) = compare_options(&a, &parsed, &source)?;
+    let (opt, scatter_source, predictives) = compare_options(&a, &parsed, &source)?;
     let bar = Progress::new(series_count(&opt) as u64, "plan compare: series", a.quiet);
     let result = compare_with_progress(&opt, &|| bar.inc()).map_err(plan_err)?;
     bar.finish();
@@ -710,12 +759,16 @@ fn run_compare(a: CompareArgs) -> CmdResult {
     let conditions: Vec<Value> = parsed
         .iter()
         .zip(&opt.conditions)
-        .map(|(c, k)| {
+        .zip(&predictives)
+        .map(|((c, k), p)| {
             json!({
                 "condition": c,
                 "label": k.label,
                 "model_critical_deg": k.model_critical_deg,
                 "predictive_sd_deg": k.predictive_sd_deg,
+                "physics_critical_deg": p.physics_deg,
+                "prior_basis": p.basis,
+                "prior_source": p.source,
                 "scatter_deg": k.scatter_deg,
             })
         })
@@ -725,7 +778,7 @@ fn run_compare(a: CompareArgs) -> CmdResult {
         "conditions": conditions,
         "target": "C40 half-space (the model default)",
         "scatter_source": scatter_source,
-        "prior_source": prior_source_text,
+        "prior_source": prior_summary(&predictives),
         "comparison": result,
     });
     if parsed.len() == 1 {

@@ -426,9 +426,11 @@ pub fn estimate_with(
     })
 }
 
-/// True when both outcomes occurred and every non-event lies at or below every event.
+/// True when both outcomes occurred and every non-event lies strictly below every event. (An
+/// event and a non-event at the same stimulus, and none crossing, is quasi-separation: no
+/// bracket of positive width, so not a sharp transition.)
 fn is_separated(history: &[Shot]) -> bool {
-    matches!(gap(history), (Some(m0), Some(m1)) if m0 <= m1)
+    matches!(gap(history), (Some(m0), Some(m1)) if m0 < m1)
 }
 
 /// The posterior estimate: median and equal-tailed interval of `mu` (the hull with the bracket
@@ -461,9 +463,15 @@ pub fn posterior_estimate(
     }
 }
 
+/// How far above the target half-width the posterior's pass-1 lower bound may lie before the
+/// screen skips the grids (a margin for the Laplace weights the bound uses).
+const SCREEN_BOUND_MARGIN: f64 = 1.1;
+
 /// The estimate by the rule's interval method (`prior` for the posterior). With `screen`, the
 /// interval is only computed when a cheap necessary sign says it may be within `screen`: the
-/// Wald half-width of the fit, or half the bracket when the outcomes do not overlap.
+/// Wald half-width of the fit, or half the bracket when the outcomes do not overlap; with
+/// overlap, the posterior is then also skipped when a lower bound of its half-width from its
+/// first pass exceeds the rule's target by 10 % ([`posterior::Posterior::screened`]).
 pub fn estimate(
     history: &[Shot],
     rule: &StopRule,
@@ -493,6 +501,17 @@ pub fn estimate(
                     if wald.is_some_and(|w| w.is_nan() || w > limit) {
                         return None;
                     }
+                    // Overlap: a lower bound of the posterior half-width from the slices'
+                    // modes alone (posterior::Posterior::screened), with a margin of 10 % over
+                    // the target (half the screen) for the Laplace weights it uses.
+                    let post = posterior::Posterior::screened(
+                        history,
+                        rule.link,
+                        prior,
+                        rule.level,
+                        SCREEN_BOUND_MARGIN * rule.target_half_width,
+                    )?;
+                    return Some(posterior_estimate(history, rule, &post));
                 }
             }
             let post = posterior::Posterior::new(history, rule.link, prior);
@@ -517,7 +536,10 @@ fn bracket_estimate(history: &[Shot], rule: &StopRule) -> Option<PlanEstimate> {
             .filter(|s| s.event == event && s.stimulus >= m0 - h && s.stimulus <= m1 + h)
             .count()
     };
-    if m0 > m1 || m1 - m0 > h || near(true) < 3 || near(false) < 3 {
+    // m0 == m1 (quasi-separation: an event and a non-event at the same stimulus, the ML fit
+    // undefined) is no bracket: before this check it gave a zero-width interval, and half of
+    // Bruceton's lr series stopped on it covering nothing (`plan compare --intervals lr`).
+    if m0 >= m1 || m1 - m0 > h || near(true) < 3 || near(false) < 3 {
         return None;
     }
     Some(PlanEstimate {
@@ -704,6 +726,18 @@ mod tests {
         let e = d.estimate.unwrap();
         assert!(d.stop && e.separated && e.ci_low == Some(60.0) && e.ci_high == Some(61.0));
         assert_eq!(d.reason, StopReason::SharpTransition);
+        // Quasi-separation (an event and a non-event both at 60, none crossing) is no bracket:
+        // no zero-width interval, no stop.
+        let quasi: Vec<Shot> = [58.0, 59.0, 60.0, 60.0, 61.0, 62.0]
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| Shot {
+                stimulus: x,
+                event: x > 60.0 || (x == 60.0 && i == 3),
+            })
+            .collect();
+        let d = stop_rule(&quasi, &rule, &prior, None);
+        assert!(!d.stop, "{d:?}");
         let rule = StopRule {
             max_shots: 2,
             ..rule

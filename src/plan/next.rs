@@ -2,14 +2,15 @@
 //! it: where the start (and the Bayesian design's prior) comes from, the next stimulus, the stop
 //! decision and the estimate, from the shots so far.
 //!
-//! The start: an explicit bracket, else the model's bracket around its critical angle for the
-//! condition (seeding), else the generic 30-89 deg. The Bayesian design's prior: the model's
-//! predictive distribution for the condition ([`super::prior::PriorSource`]), else the
-//! bracket's (`N(midpoint, half-width^2)`). It owns this resolution and nothing of the output.
+//! The start: an explicit bracket, else the model's bracket around its predictive mean for the
+//! condition (seeding: the calibrated prediction when the parameter set has one, else the physics
+//! critical angle; [`super::prior::PriorSource`]), else the generic 30-89 deg. The Bayesian
+//! design's prior: the model's predictive distribution for the condition, else the bracket's
+//! (`N(midpoint, half-width^2)`). It owns this resolution and nothing of the output.
 
 use super::bruceton::{self, DixonMood};
 use super::posterior::Prior;
-use super::prior::{Predictive, PriorSource};
+use super::prior::{Predictive, PriorBasis, PriorSource};
 use super::seed::{self, Condition};
 use super::{design_with, Method, PlanError, Shot, Start, Step, StopDecision, StopRule};
 use serde::Serialize;
@@ -44,8 +45,10 @@ pub struct StartInfo {
     pub source: &'static str,
     /// The start.
     pub start: Start,
-    /// The model's critical angle, when seeded.
+    /// The centre of the seeded bracket (the model's predictive mean), when seeded.
     pub model_critical_deg: Option<f64>,
+    /// What that centre was taken from, when seeded.
+    pub basis: Option<PriorBasis>,
 }
 
 /// One decision.
@@ -62,7 +65,7 @@ pub struct NextAnswer {
     /// The prior of the Bayesian design (None for the classical designs, whose interval uses
     /// the weak prior of their start).
     pub prior: Option<Prior>,
-    /// The predictive distribution the prior came from, when it came from the model.
+    /// The predictive distribution the prior (or the seeded start) came from, when from the model.
     pub predictive: Option<Predictive>,
     /// The Dixon-Mood estimate (Bruceton only).
     pub dixon_mood: Option<DixonMood>,
@@ -70,24 +73,32 @@ pub struct NextAnswer {
     pub n_shots: usize,
 }
 
-/// The start of a request (see the module header).
-pub fn resolve_start(req: &NextRequest) -> Result<StartInfo, PlanError> {
+/// The start of a request and, when seeded, the predictive distribution it is centred on (see
+/// the module header).
+pub fn resolve_start(
+    req: &NextRequest,
+    source: &dyn PriorSource,
+) -> Result<(StartInfo, Option<Predictive>), PlanError> {
     if let Some([lo, hi]) = req.bracket {
-        return Ok(StartInfo {
+        let info = StartInfo {
             source: "flags",
             start: Start::new(lo, hi, req.sigma_guess)?,
             model_critical_deg: None,
-        });
+            basis: None,
+        };
+        return Ok((info, None));
     }
     if let Some(c) = req.condition {
-        let s = seed::seed(c, req.params, req.prior_width_deg, req.sigma_guess)?;
-        return Ok(StartInfo {
+        let p = source.predictive(c)?;
+        let info = StartInfo {
             source: "model",
-            start: s.start,
-            model_critical_deg: Some(s.model_critical_deg),
-        });
+            start: seed::start_around(p.mean_deg, req.prior_width_deg, req.sigma_guess)?,
+            model_critical_deg: Some(p.mean_deg),
+            basis: Some(p.basis),
+        };
+        return Ok((info, Some(p)));
     }
-    Ok(StartInfo {
+    let info = StartInfo {
         source: "generic",
         start: Start::new(
             GENERIC_BRACKET_DEG[0],
@@ -95,7 +106,9 @@ pub fn resolve_start(req: &NextRequest) -> Result<StartInfo, PlanError> {
             req.sigma_guess,
         )?,
         model_critical_deg: None,
-    })
+        basis: None,
+    };
+    Ok((info, None))
 }
 
 /// The next stimulus, the stop decision and the estimate for `shots` (the Bayesian design's
@@ -105,19 +118,14 @@ pub fn next(
     source: &dyn PriorSource,
     shots: &[Shot],
 ) -> Result<NextAnswer, PlanError> {
-    let start = resolve_start(req)?;
-    let (prior, predictive) = if req.method == Method::Bayes {
-        match (req.condition, req.bracket) {
-            (Some(c), None) => {
-                let p = source.predictive(c)?;
-                let prior =
-                    Prior::normal(p.mean_deg, p.sd_deg, req.sigma_guess, start.start.limits);
-                (Some(prior), Some(p))
-            }
-            _ => (Some(super::bayes::bracket_prior(&start.start)), None),
+    let (start, seeded) = resolve_start(req, source)?;
+    let (prior, predictive) = match (req.method, seeded) {
+        (Method::Bayes, Some(p)) => {
+            let prior = Prior::normal(p.mean_deg, p.sd_deg, req.sigma_guess, start.start.limits);
+            (Some(prior), Some(p))
         }
-    } else {
-        (None, None)
+        (Method::Bayes, None) => (Some(super::bayes::bracket_prior(&start.start)), None),
+        (_, p) => (None, p),
     };
     let d = design_with(req.method, &start.start, prior, req.rule.link);
     let (decision, step) = d.advance(shots, &req.rule, None);
@@ -139,7 +147,8 @@ pub fn next(
 
 #[cfg(test)]
 mod tests {
-    use super::super::prior::PhysicsPrior;
+    use super::super::prior::PriorSource;
+    use super::super::prior::{ModelPrior, PriorBasis};
     use super::*;
 
     fn request(method: Method) -> NextRequest<'static> {
@@ -157,14 +166,19 @@ mod tests {
     #[test]
     fn the_start_comes_from_flags_then_the_model_then_the_generic_bracket() {
         let c = Condition::parse("nose=ogive,material=35CrMnSi,velocity_m_s=900").unwrap();
+        let source = ModelPrior::new(None);
         let mut r = request(Method::Neyer);
-        assert_eq!(resolve_start(&r).unwrap().source, "generic");
+        assert_eq!(resolve_start(&r, &source).unwrap().0.source, "generic");
         r.condition = Some(&c);
-        let s = resolve_start(&r).unwrap();
+        let (s, p) = resolve_start(&r, &source).unwrap();
         assert_eq!(s.source, "model");
-        assert!((s.start.mid() - s.model_critical_deg.unwrap()).abs() < 1e-9);
+        // Seeded on the predictive mean (the calibrated prediction of the default set).
+        let p = p.expect("a seeded start has its predictive distribution");
+        assert_eq!(s.model_critical_deg, Some(p.mean_deg));
+        assert_eq!(s.basis, Some(PriorBasis::CalibratedPrediction));
+        assert!((s.start.mid() - p.mean_deg).abs() < 1e-9);
         r.bracket = Some([50.0, 70.0]);
-        assert_eq!(resolve_start(&r).unwrap().source, "flags");
+        assert_eq!(resolve_start(&r, &source).unwrap().0.source, "flags");
     }
 
     #[test]
@@ -172,10 +186,17 @@ mod tests {
         let c = Condition::parse("nose=ogive,material=35CrMnSi,velocity_m_s=900").unwrap();
         let mut r = request(Method::Bayes);
         r.condition = Some(&c);
-        let source = PhysicsPrior::new(None);
+        let source = ModelPrior::new(None);
         let a = next(&r, &source, &[]).unwrap();
         let p = a.predictive.clone().unwrap();
-        assert_eq!(p.sd_deg, 3.6);
+        assert_eq!(p, source.predictive(&c).unwrap());
+        assert_eq!(
+            a.prior.unwrap().mu,
+            super::super::posterior::MuPrior::Normal {
+                mean: p.mean_deg,
+                sd: p.sd_deg
+            }
+        );
         assert!((a.step.stimulus - p.mean_deg).abs() < 0.05, "{a:?}");
         assert!(!a.decision.stop);
     }

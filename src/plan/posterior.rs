@@ -177,7 +177,7 @@ impl Table {
     fn value(&self, link: Link, z: f64) -> f64 {
         let s = (z - self.lo) * self.inv_h;
         if !(s >= 0.0 && s < (self.nodes.len() - 1) as f64) {
-            return exact_terms(link, z)[0];
+            return outside_value(link, z);
         }
         let i = s as usize;
         let t = s - i as f64;
@@ -196,13 +196,49 @@ impl Table {
     fn derivatives(&self, link: Link, z: f64) -> (f64, f64) {
         let s = (z - self.lo) * self.inv_h;
         if !(s >= 0.0 && s < (self.nodes.len() - 1) as f64) {
-            let e = exact_terms(link, z);
-            return (e[1], e[2]);
+            return outside_derivatives(link, z);
         }
         let i = s as usize;
         let t = s - i as f64;
         let (a, b) = (&self.nodes[i], &self.nodes[i + 1]);
         (a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]))
+    }
+}
+
+/// `ln F(z)` outside the table (|z| >= 40). For logit the exact form is, in double precision,
+/// `k z` below the table (`-softplus(-k z) = k z - ln(1 + e^(k z))`, the second term under
+/// `e^-72`) and 0 above it (`-ln(1 + e^(-k z))` under `e^-72`), so no transcendental function is
+/// needed: the narrow sigma slices put most shots out here. Probit keeps its exact tail forms.
+#[inline]
+fn outside_value(link: Link, z: f64) -> f64 {
+    match link {
+        Link::Logit if z.is_finite() => {
+            if z < 0.0 {
+                LOGISTIC_K * z
+            } else {
+                0.0
+            }
+        }
+        _ => exact_terms(link, z)[0],
+    }
+}
+
+/// `((ln F)', (ln F)'')` outside the table: for logit `(k, 0)` below it and `(0, 0)` above (the
+/// neglected terms under `k^2 e^-72`), else exact.
+#[inline]
+fn outside_derivatives(link: Link, z: f64) -> (f64, f64) {
+    match link {
+        Link::Logit if z.is_finite() => {
+            if z < 0.0 {
+                (LOGISTIC_K, 0.0)
+            } else {
+                (0.0, 0.0)
+            }
+        }
+        _ => {
+            let e = exact_terms(link, z);
+            (e[1], e[2])
+        }
     }
 }
 
@@ -258,6 +294,18 @@ fn cell_mass(l0: f64, l1: f64, h: f64, t: f64) -> f64 {
 }
 
 impl Slice {
+    /// The density at `u` (log-linear between the nodes, 0 outside the slice's range).
+    fn pdf_at(&self, u: f64) -> f64 {
+        let s = (u - self.a) / self.h;
+        if !(0.0..MU_CELLS as f64).contains(&s) {
+            return 0.0;
+        }
+        let i = s as usize;
+        let t = s - i as f64;
+        let (l0, l1) = (self.log_density[i], self.log_density[i + 1]);
+        (l0 + t * (l1 - l0)).exp()
+    }
+
     fn cdf_at(&self, u: f64) -> f64 {
         let s = (u - self.a) / self.h;
         if s <= 0.0 {
@@ -273,17 +321,27 @@ impl Slice {
     }
 }
 
-/// The shots as `(stimulus, +1 for an event or -1)`.
-fn signed(history: &[super::Shot]) -> Vec<(f64, f64)> {
-    history
+/// The shots as `(stimulus, +1 for an event or -1, count)`: repeated shots (same stimulus and
+/// outcome, as the up-and-down designs fire them) are one term with their count.
+fn signed(history: &[super::Shot]) -> Vec<(f64, f64, f64)> {
+    let mut v: Vec<(f64, f64)> = history
         .iter()
         .map(|s| (s.stimulus, if s.event { 1.0 } else { -1.0 }))
-        .collect()
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut out: Vec<(f64, f64, f64)> = Vec::with_capacity(v.len());
+    for (x, q) in v {
+        match out.last_mut() {
+            Some(last) if last.0 == x && last.1 == q => last.2 += 1.0,
+            _ => out.push((x, q, 1.0)),
+        }
+    }
+    out
 }
 
 /// The conditional log-posterior of `mu` at one sigma.
 struct Conditional<'a> {
-    shots: &'a [(f64, f64)],
+    shots: &'a [(f64, f64, f64)],
     sigma: f64,
     link: Link,
     table: &'static Table,
@@ -294,8 +352,8 @@ impl Conditional<'_> {
     fn value(&self, mu: f64) -> f64 {
         let inv = 1.0 / self.sigma;
         let mut s = self.prior.log_mu(mu).0;
-        for &(x, q) in self.shots {
-            s += self.table.value(self.link, q * (x - mu) * inv);
+        for &(x, q, w) in self.shots {
+            s += w * self.table.value(self.link, q * (x - mu) * inv);
         }
         s
     }
@@ -304,12 +362,24 @@ impl Conditional<'_> {
     fn slope(&self, mu: f64) -> (f64, f64) {
         let inv = 1.0 / self.sigma;
         let (_, mut g, mut h) = self.prior.log_mu(mu);
-        for &(x, q) in self.shots {
+        for &(x, q, w) in self.shots {
             let (d1, d2) = self.table.derivatives(self.link, q * (x - mu) * inv);
-            g -= q * inv * d1;
-            h += inv * inv * d2;
+            g -= w * q * inv * d1;
+            h += w * inv * inv * d2;
         }
         (g, h)
+    }
+
+    /// The log-posterior and its first derivative in one pass over the shots.
+    fn value_and_slope(&self, mu: f64) -> (f64, f64) {
+        let inv = 1.0 / self.sigma;
+        let (mut v, mut g, _) = self.prior.log_mu(mu);
+        for &(x, q, w) in self.shots {
+            let z = q * (x - mu) * inv;
+            v += w * self.table.value(self.link, z);
+            g -= w * q * inv * self.table.derivatives(self.link, z).0;
+        }
+        (v, g)
     }
 
     /// The mode on `[lo, hi]`: safeguarded Newton on the concave log-posterior.
@@ -361,13 +431,13 @@ impl Conditional<'_> {
         let mut x = mode + dir * spread.min(room);
         let (mut inner, mut outer) = (mode, end);
         for _ in 0..40 {
-            let v = self.value(x) - target;
+            let (value, g) = self.value_and_slope(x);
+            let v = value - target;
             if v > 0.0 {
                 inner = x;
             } else {
                 outer = x;
             }
-            let (g, _) = self.slope(x);
             let newton = x - v / g;
             let inside = (newton - inner) * (outer - newton) > 0.0;
             let next = if g.is_finite() && g != 0.0 && inside {
@@ -385,6 +455,74 @@ impl Conditional<'_> {
     }
 }
 
+/// Pass 1 of a posterior, per `log sigma` node: `(j, sigma, mode, top, curvature, log weight)`,
+/// the conditional's mode (each started from the previous one), its log density and curvature
+/// there, and the slice's log weight by the Laplace approximation.
+fn slice_modes(
+    shots: &[(f64, f64, f64)],
+    link: Link,
+    prior: &Prior,
+    mut start: f64,
+) -> Vec<(i32, f64, f64, f64, f64, f64)> {
+    let [lo, hi] = prior.limits;
+    let table = table(link);
+    let mut modes = Vec::with_capacity(2 * SIGMA_HALF_NODES as usize + 1);
+    for j in -SIGMA_HALF_NODES..=SIGMA_HALF_NODES {
+        let log_offset = j as f64 * SIGMA_STEP * prior.log_sigma_sd;
+        let sigma = prior.sigma_guess * log_offset.exp();
+        let c = Conditional {
+            shots,
+            sigma,
+            link,
+            table,
+            prior,
+        };
+        let mode = c.mode(lo, hi, start);
+        start = mode;
+        let top = c.value(mode);
+        let (_, curvature) = c.slope(mode);
+        let width = if curvature < 0.0 {
+            (2.0 * std::f64::consts::PI / -curvature)
+                .sqrt()
+                .min(hi - lo)
+        } else {
+            hi - lo
+        };
+        let prior_j = -0.5 * (j as f64 * SIGMA_STEP).powi(2);
+        modes.push((j, sigma, mode, top, curvature, prior_j + top + width.ln()));
+    }
+    modes
+}
+
+/// A lower bound, from pass 1 alone, of the half-width of the posterior's equal-tailed `level`
+/// interval of `mu` (used to skip the grids when the interval is surely too wide).
+///
+/// For a mixture `G = sum w_j G_j` with tail `t = (1 - level) / 2`, `G(q_lo) = t` gives
+/// `G_j(q_lo) <= t / w_j` for every slice, so `q_lo <= Q_j(t / w_j)`, and likewise
+/// `q_hi >= Q_j(1 - t / w_j)`: the interval is at least as wide as the central `1 - 2 t / w_j`
+/// range of any one slice with `w_j > 2 t`, and its half-width at least half that. Each slice is
+/// taken as its Laplace normal `N(mode, -1 / curvature)`, which is no wider than the slice: with
+/// overlapping outcomes the log-likelihood is most curved at the mode, where the shots sit, and
+/// flatter away from it (heavier tails than the normal). The weights are the Laplace ones of
+/// pass 1. A slice without curvature at its mode is left out (the bound only gets smaller).
+fn half_width_bound(modes: &[(i32, f64, f64, f64, f64, f64)], level: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let tail = 0.5 * (1.0 - level);
+    let top = modes.iter().map(|m| m.5).fold(f64::NEG_INFINITY, f64::max);
+    let total: f64 = modes.iter().map(|m| (m.5 - top).exp()).sum();
+    let unit = Normal::new(0.0, 1.0).expect("the standard normal exists");
+    let mut bound: f64 = 0.0;
+    for m in modes {
+        let w = (m.5 - top).exp() / total;
+        if w <= 2.0 * tail || m.4 >= 0.0 {
+            continue;
+        }
+        let z = unit.inverse_cdf(1.0 - tail / w);
+        bound = bound.max(z / (-m.4).sqrt());
+    }
+    bound
+}
+
 /// A posterior of `(mu, sigma)` given a history and a prior.
 #[derive(Debug, Clone)]
 pub struct Posterior {
@@ -397,11 +535,33 @@ pub struct Posterior {
 impl Posterior {
     /// The posterior of the shots under `prior` with the link's curve.
     pub fn new(history: &[super::Shot], link: Link, prior: &Prior) -> Posterior {
+        Self::build(history, link, prior, None).expect("an unscreened posterior is always built")
+    }
+
+    /// The posterior, or None when the first pass already shows that its `level` interval is
+    /// wider than `max_half_width` either side of the median (see [`half_width_bound`]): the
+    /// cheap screen of the simulation's stop rule, which skips the grids.
+    pub fn screened(
+        history: &[super::Shot],
+        link: Link,
+        prior: &Prior,
+        level: f64,
+        max_half_width: f64,
+    ) -> Option<Posterior> {
+        Self::build(history, link, prior, Some((level, max_half_width)))
+    }
+
+    fn build(
+        history: &[super::Shot],
+        link: Link,
+        prior: &Prior,
+        screen: Option<(f64, f64)>,
+    ) -> Option<Posterior> {
         let shots = signed(history);
         let [lo, hi] = prior.limits;
         let table = table(link);
         let mut raw: Vec<(Slice, f64)> = Vec::new();
-        let mut start = match prior.mu {
+        let start = match prior.mu {
             MuPrior::Normal { mean, .. } => mean,
             MuPrior::Flat => {
                 let (m0, m1) = super::gap(history);
@@ -411,31 +571,11 @@ impl Posterior {
                 }
             }
         };
-        // Pass 1: each slice's mode, and its log weight by the Laplace approximation.
-        let mut modes = Vec::with_capacity(2 * SIGMA_HALF_NODES as usize + 1);
-        for j in -SIGMA_HALF_NODES..=SIGMA_HALF_NODES {
-            let log_offset = j as f64 * SIGMA_STEP * prior.log_sigma_sd;
-            let sigma = prior.sigma_guess * log_offset.exp();
-            let c = Conditional {
-                shots: &shots,
-                sigma,
-                link,
-                table,
-                prior,
-            };
-            let mode = c.mode(lo, hi, start);
-            start = mode;
-            let top = c.value(mode);
-            let (_, curvature) = c.slope(mode);
-            let width = if curvature < 0.0 {
-                (2.0 * std::f64::consts::PI / -curvature)
-                    .sqrt()
-                    .min(hi - lo)
-            } else {
-                hi - lo
-            };
-            let prior_j = -0.5 * (j as f64 * SIGMA_STEP).powi(2);
-            modes.push((j, sigma, mode, top, curvature, prior_j + top + width.ln()));
+        let modes = slice_modes(&shots, link, prior, start);
+        if let Some((level, limit)) = screen {
+            if half_width_bound(&modes, level) > limit {
+                return None;
+            }
         }
         let best = modes.iter().map(|m| m.5).fold(f64::NEG_INFINITY, f64::max);
         // Pass 2: the grid of every slice that can carry weight (a margin of 30 in log weight
@@ -503,12 +643,12 @@ impl Posterior {
             })
             .filter(|s| s.weight > 1e-12)
             .collect();
-        Posterior {
+        Some(Posterior {
             slices,
             lo,
             hi,
             link,
-        }
+        })
     }
 
     /// Posterior probability that `mu <= u`.
@@ -516,8 +656,63 @@ impl Posterior {
         self.slices.iter().map(|s| s.weight * s.cdf_at(u)).sum()
     }
 
-    /// The posterior `p`-quantile of `mu`.
+    /// The posterior density of `mu` at `u`.
+    pub fn pdf(&self, u: f64) -> f64 {
+        self.slices.iter().map(|s| s.weight * s.pdf_at(u)).sum()
+    }
+
+    /// The posterior `p`-quantile of `mu`: Newton's method on the mixture CDF inside a bisection
+    /// bracket (a bisection step whenever Newton would leave it), to 1e-7 of the stimulus or a
+    /// Newton step under 1e-10. It agrees with plain bisection to 1e-7 in a few evaluations
+    /// instead of about 30.
     pub fn quantile(&self, p: f64) -> f64 {
+        let (mut a, mut b) = self.support();
+        let mut x = 0.5 * (a + b);
+        for _ in 0..200 {
+            let c = self.cdf(x) - p;
+            if c < 0.0 {
+                a = x;
+            } else {
+                b = x;
+            }
+            if b - a <= 1e-7 {
+                return 0.5 * (a + b);
+            }
+            let d = self.pdf(x);
+            let newton = if d > 0.0 { x - c / d } else { f64::NAN };
+            if newton > a && newton < b {
+                if (newton - x).abs() <= 1e-10 * (1.0 + x.abs()) {
+                    return newton;
+                }
+                x = newton;
+            } else {
+                x = 0.5 * (a + b);
+            }
+        }
+        x
+    }
+
+    /// The range that holds every slice's mass, within the limits.
+    fn support(&self) -> (f64, f64) {
+        let a = self
+            .slices
+            .iter()
+            .map(|s| s.a)
+            .fold(f64::INFINITY, f64::min)
+            .max(self.lo);
+        let b = self
+            .slices
+            .iter()
+            .map(|s| s.a + s.h * MU_CELLS as f64)
+            .fold(f64::NEG_INFINITY, f64::max)
+            .min(self.hi);
+        (a, b)
+    }
+
+    /// The posterior `p`-quantile of `mu` by plain bisection to 1e-7 (the reference of
+    /// [`Posterior::quantile`] in the tests).
+    #[cfg(test)]
+    fn quantile_by_bisection(&self, p: f64) -> f64 {
         let mut a = self
             .slices
             .iter()
@@ -567,25 +762,25 @@ impl Posterior {
         self.slices.last().map_or(f64::NAN, |s| s.sigma)
     }
 
-    /// The posterior as weighted points `(mu, sigma, mass)`: each slice's cells in pairs, the
+    /// The posterior as weighted points (see [`Points`]): each slice's cells in pairs, the
     /// pair's mass at its centre, points of mass below 1e-7 left out.
-    fn points(&self) -> Vec<(f64, f64, f64)> {
-        let mut out = Vec::with_capacity(self.slices.len() * MU_CELLS / 2);
+    fn points(&self) -> Points {
+        let mut raw = Vec::with_capacity(self.slices.len() * MU_CELLS / 2);
         for s in &self.slices {
             for g in 0..MU_CELLS / 2 {
                 let mass = s.weight * (s.cdf[2 * g + 2] - s.cdf[2 * g]);
                 if mass > 1e-7 {
-                    out.push((s.a + s.h * (2 * g + 1) as f64, s.sigma, mass));
+                    raw.push((s.a + s.h * (2 * g + 1) as f64, s.sigma, mass));
                 }
             }
         }
-        out
+        Points::new(&raw)
     }
 
     /// The expected posterior variance of `mu` after one more shot at `x` (preposterior
     /// analysis over the posterior's points): `E_y[Var(mu | shots, (x, y))]`.
     pub fn expected_variance(&self, x: f64) -> f64 {
-        expected_variance(&self.points(), self.link, x)
+        self.points().expected_variance(self.link, x)
     }
 
     /// The stimulus in `[lo, hi]` that minimises the expected posterior variance of `mu` after
@@ -596,7 +791,7 @@ impl Posterior {
             return lo;
         }
         let points = self.points();
-        let f = |x: f64| expected_variance(&points, self.link, x);
+        let f = |x: f64| points.expected_variance(self.link, x);
         let n = 20;
         let step = (hi - lo) / n as f64;
         let mut best = (lo, f64::INFINITY);
@@ -608,45 +803,81 @@ impl Posterior {
             }
         }
         let (mut a, mut b) = ((best.0 - step).max(lo), (best.0 + step).min(hi));
+        // Golden section: each step keeps one interior point and its value (g^2 = 1 - g).
         let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (f(c), f(d));
         for _ in 0..18 {
-            let c = b - g * (b - a);
-            let d = a + g * (b - a);
-            if f(c) <= f(d) {
+            if fc <= fd {
                 b = d;
+                (d, fd) = (c, fc);
+                c = b - g * (b - a);
+                fc = f(c);
             } else {
                 a = c;
+                (c, fc) = (d, fd);
+                d = a + g * (b - a);
+                fd = f(d);
             }
         }
         0.5 * (a + b)
     }
 }
 
-/// `E_y[Var(mu | y)]` for a shot at `x` over weighted points `(mu, sigma, mass)`:
-/// `S2 - S1(1)^2 / S0(1) - S1(0)^2 / S0(0)`, `S_k(y)` the sums of `mass mu^k P(y | mu, sigma)`
-/// (mu taken from the points' mean, for accuracy).
-fn expected_variance(points: &[(f64, f64, f64)], link: Link, x: f64) -> f64 {
-    let total: f64 = points.iter().map(|p| p.2).sum();
-    let mean = points.iter().map(|p| p.0 * p.2).sum::<f64>() / total;
-    let cdf = cdf_table(link);
-    let (mut s0, mut s1, mut s1_all, mut s2) = (0.0, 0.0, 0.0, 0.0);
-    for &(mu, sigma, mass) in points {
-        let d = mu - mean;
-        let p = cdf.at((x - mu) / sigma);
-        s0 += mass * p;
-        s1 += mass * d * p;
-        s1_all += mass * d;
-        s2 += mass * d * d;
+/// Weighted points `(mu, sigma, mass)` of a posterior, with what does not depend on the next
+/// shot computed once: the total mass, the mean, and per point `mu - mean` and `1 / sigma`.
+struct Points {
+    /// `(mu, 1 / sigma, mass, mu - mean)`.
+    pts: Vec<(f64, f64, f64, f64)>,
+    total: f64,
+    /// `sum mass (mu - mean)`, and `sum mass (mu - mean)^2`.
+    s1_all: f64,
+    s2: f64,
+}
+
+impl Points {
+    fn new(raw: &[(f64, f64, f64)]) -> Self {
+        let total: f64 = raw.iter().map(|p| p.2).sum();
+        let mean = raw.iter().map(|p| p.0 * p.2).sum::<f64>() / total;
+        let (mut s1_all, mut s2) = (0.0, 0.0);
+        let pts = raw
+            .iter()
+            .map(|&(mu, sigma, mass)| {
+                let d = mu - mean;
+                s1_all += mass * d;
+                s2 += mass * d * d;
+                (mu, 1.0 / sigma, mass, d)
+            })
+            .collect();
+        Self {
+            pts,
+            total,
+            s1_all,
+            s2,
+        }
     }
-    let (q0, q1) = (total - s0, s1_all - s1);
-    let mut v = s2;
-    if s0 > 1e-300 {
-        v -= s1 * s1 / s0;
+
+    /// `E_y[Var(mu | y)]` for a shot at `x`: `S2 - S1(1)^2 / S0(1) - S1(0)^2 / S0(0)`, `S_k(y)`
+    /// the sums of `mass (mu - mean)^k P(y | mu, sigma)` (taken about the points' mean, for
+    /// accuracy).
+    fn expected_variance(&self, link: Link, x: f64) -> f64 {
+        let cdf = cdf_table(link);
+        let (mut s0, mut s1) = (0.0, 0.0);
+        for &(mu, inv_sigma, mass, d) in &self.pts {
+            let p = cdf.at((x - mu) * inv_sigma);
+            s0 += mass * p;
+            s1 += mass * d * p;
+        }
+        let (q0, q1) = (self.total - s0, self.s1_all - s1);
+        let mut v = self.s2;
+        if s0 > 1e-300 {
+            v -= s1 * s1 / s0;
+        }
+        if q0 > 1e-300 {
+            v -= q1 * q1 / q0;
+        }
+        v / self.total
     }
-    if q0 > 1e-300 {
-        v -= q1 * q1 / q0;
-    }
-    v / total
 }
 
 /// The link's CDF `F(z)` tabulated on [-12, 12] (step 1/32, cubic Hermite with `f`; 0 and 1
@@ -812,6 +1043,96 @@ mod tests {
             "{} vs {want}",
             p.cdf(61.0)
         );
+    }
+
+    #[test]
+    fn newton_quantiles_agree_with_bisection() {
+        // Both end within 1e-7 of the mixture's quantile (bisection: the midpoint of a bracket
+        // of 1e-7; Newton: the same, or a step under 1e-10), so they agree to 2e-7.
+        let h = shots(&[
+            (52.0, false),
+            (66.0, true),
+            (59.0, false),
+            (62.0, true),
+            (60.5, true),
+            (58.0, false),
+            (61.0, false),
+            (59.5, true),
+            (60.0, false),
+            (63.0, true),
+        ]);
+        for link in [Link::Logit, Link::Probit] {
+            for prior in [
+                Prior::weak(3.0, [0.0, 89.9]),
+                Prior::normal(57.0, 3.6, 3.0, [0.0, 89.9]),
+            ] {
+                let p = Posterior::new(&h, link, &prior);
+                for q in [0.0005, 0.025, 0.5, 0.975, 0.9995] {
+                    let (a, b) = (p.quantile(q), p.quantile_by_bisection(q));
+                    assert!((a - b).abs() < 2e-7, "{link:?} {q}: {a} vs {b}");
+                }
+            }
+        }
+    }
+
+    /// The screen's bound (pass 1 alone) against the posterior's own half-width, at every
+    /// prefix with overlapping outcomes of 30 series per method (truth logistic, x50 = 62 deg,
+    /// sd 2 deg, generic 30-89 deg start, 40 shots, both links): the screen skips the grids
+    /// when the bound exceeds 1.1 times the target, so it may only skip a stop if the bound
+    /// exceeds 1.1 times the true half-width somewhere. Also the bound is a real one there:
+    /// at most the half-width.
+    #[test]
+    fn the_screen_bound_stays_below_the_half_width() {
+        use super::super::simulate::{Response, Truth};
+        use super::super::{design, Method, Start};
+        use rand::{Rng, SeedableRng};
+        let truth = Truth {
+            x50: 62.0,
+            sigma: 2.0,
+            response: Response::Logistic,
+        };
+        let start = Start::new(30.0, 89.0, 3.0).unwrap();
+        let (mut worst, mut checked) = (0.0_f64, 0);
+        for link in [Link::Logit, Link::Probit] {
+            for m in Method::ALL {
+                let d = design(m, &start);
+                let prior = d.prior();
+                for i in 0..30u64 {
+                    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(20261218);
+                    rng.set_stream(i);
+                    let mut h: Vec<Shot> = Vec::new();
+                    while h.len() < 40 {
+                        let x = d.next_stimulus(&h).stimulus;
+                        let u: f64 = rng.gen();
+                        h.push(Shot {
+                            stimulus: x,
+                            event: u < truth.p(x),
+                        });
+                        if !matches!(super::super::gap(&h), (Some(a), Some(b)) if a > b) {
+                            continue;
+                        }
+                        let p = Posterior::new(&h, link, &prior);
+                        let (lo, hi) = p.interval(0.95);
+                        let med = p.median();
+                        let hw = (med - lo).max(hi - med);
+                        let shots = signed(&h);
+                        let start = super::super::gap(&h);
+                        let start = 0.5 * (start.0.unwrap() + start.1.unwrap());
+                        let start = match prior.mu {
+                            MuPrior::Normal { mean, .. } => mean,
+                            MuPrior::Flat => start,
+                        };
+                        let bound =
+                            half_width_bound(&slice_modes(&shots, link, &prior, start), 0.95);
+                        worst = worst.max(bound / hw);
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        eprintln!("screen bound / half-width: worst {worst:.3} over {checked} prefixes");
+        assert!(checked > 1000);
+        assert!(worst <= 1.0, "worst ratio {worst}");
     }
 
     #[test]

@@ -85,6 +85,8 @@ pub struct SeriesResult {
     /// Shots until both outcomes had occurred with overlap (the fit's first existence); the
     /// series' shots when that never happened.
     pub shots_to_estimate: usize,
+    /// True when the series stopped on the sharp-transition rule (outcomes never overlapped).
+    pub sharp_stop: bool,
 }
 
 /// True when some event lies below some non-event.
@@ -92,17 +94,29 @@ fn overlaps(h: &[Shot]) -> bool {
     matches!(super::gap(h), (Some(m0), Some(m1)) if m0 > m1)
 }
 
-/// Runs one series against `truth` until the stopping rule says stop.
+/// Runs one series against `truth` until the stopping rule says stop (screened, see
+/// [`run_series_with`]).
 pub fn run_series(
     d: &dyn SequentialDesign,
     truth: &Truth,
     rule: &StopRule,
     rng: &mut ChaCha8Rng,
 ) -> SeriesResult {
+    run_series_with(d, truth, rule, rng, true)
+}
+
+/// Runs one series; with `screened`, the interval is only computed once cheap signs say it may
+/// be within the target (the Wald half-width or half the bracket within twice the target, then
+/// the posterior's pass-1 bound; see [`super::estimate`]); without, at every shot.
+pub fn run_series_with(
+    d: &dyn SequentialDesign,
+    truth: &Truth,
+    rule: &StopRule,
+    rng: &mut ChaCha8Rng,
+    screened: bool,
+) -> SeriesResult {
     let mut h: Vec<Shot> = Vec::with_capacity(rule.max_shots);
-    // The interval is only computed once a cheap sign (Wald half-width, or half the bracket)
-    // is within twice the target.
-    let screen = Some(2.0 * rule.target_half_width);
+    let screen = screened.then_some(2.0 * rule.target_half_width);
     let mut first_estimate = None;
     loop {
         let (dec, step) = d.advance(&h, rule, screen);
@@ -118,6 +132,7 @@ pub fn run_series(
                 x50: est.map(|e| e.x50),
                 half_width: est.and_then(|e| e.half_width()),
                 shots_to_estimate: first_estimate.unwrap_or(h.len()),
+                sharp_stop: dec.reason == super::StopReason::SharpTransition,
             };
         }
         let x = step.expect("a step when the rule says go on").stimulus;
@@ -172,6 +187,9 @@ pub struct CompareOptions {
     /// The stopping rule (target half-width, level, budget, link; its interval is replaced by
     /// each of `intervals`).
     pub rule: StopRule,
+    /// Compute the interval at every shot instead of behind the cheap screens (slower; the
+    /// results are those of the screened run unless a screen skipped a stop).
+    pub unscreened: bool,
 }
 
 /// Summary of one method, start and interval.
@@ -200,6 +218,13 @@ pub struct CompareRow {
     /// Mean shots until the outcomes first overlapped (the search, where a start matters
     /// most); the rest of `mean_shots` narrowed the interval.
     pub mean_shots_to_estimate: f64,
+    /// Share of series that stopped on the sharp-transition rule (no overlap, the bracket as
+    /// the interval), %.
+    pub sharp_stop_pct: f64,
+    /// Coverage of those series, % (None when none).
+    pub sharp_coverage_pct: Option<f64>,
+    /// Coverage of the other series, % (None when none).
+    pub other_coverage_pct: Option<f64>,
 }
 
 /// Seeded against generic for one method and interval.
@@ -353,7 +378,20 @@ fn summarise(key: &Key, results: &[SeriesResult]) -> CompareRow {
         coverage_pct: 100.0 * results.iter().filter(|r| r.covered).count() as f64 / n,
         mean_half_width: mean(&widths),
         mean_shots_to_estimate: mean(&to_estimate),
+        sharp_stop_pct: 100.0 * results.iter().filter(|r| r.sharp_stop).count() as f64 / n,
+        sharp_coverage_pct: coverage_pct(results.iter().filter(|r| r.sharp_stop)),
+        other_coverage_pct: coverage_pct(results.iter().filter(|r| !r.sharp_stop)),
     }
+}
+
+/// The share of `results` whose interval holds the truth, % (None for none).
+fn coverage_pct<'a>(results: impl Iterator<Item = &'a SeriesResult>) -> Option<f64> {
+    let (mut n, mut covered) = (0usize, 0usize);
+    for r in results {
+        n += 1;
+        covered += usize::from(r.covered);
+    }
+    (n > 0).then(|| 100.0 * covered as f64 / n as f64)
 }
 
 const STARTS: [&str; 2] = ["seeded", "generic"];
@@ -584,7 +622,7 @@ pub fn compare_with_progress(
                 interval: key.interval,
                 ..opt.rule
             };
-            let r = run_series(d.as_ref(), &truth, &rule, &mut rng);
+            let r = run_series_with(d.as_ref(), &truth, &rule, &mut rng, !opt.unscreened);
             tick();
             (key, r)
         })
@@ -780,6 +818,7 @@ mod tests {
             sigma_guess_deg: 3.0,
             generic_bracket_deg: [30.0, 89.0],
             rule: StopRule::default(),
+            unscreened: false,
         }
     }
 
@@ -847,6 +886,26 @@ mod tests {
         assert!(compare(&options(&[])).is_err());
         assert!(compare(&options(&[(60.0, 0.0)])).is_err());
         assert!(two.bayes.is_empty());
+    }
+
+    /// The screens (Wald half-width, half the bracket, the posterior's pass-1 bound) only skip
+    /// work: every method, both intervals, two conditions, the same rows with and without them.
+    #[test]
+    fn the_screens_change_no_result() {
+        let opt = CompareOptions {
+            methods: Method::ALL.to_vec(),
+            intervals: vec![IntervalMethod::Bayes, IntervalMethod::Lr],
+            series: 12,
+            ..options(&[(60.0, 2.0), (72.0, 1.0)])
+        };
+        let screened = compare(&opt).unwrap();
+        let unscreened = compare(&CompareOptions {
+            unscreened: true,
+            ..opt.clone()
+        })
+        .unwrap();
+        assert_eq!(screened.rows, unscreened.rows);
+        assert_eq!(screened.bayes, unscreened.bayes);
     }
 
     #[test]
