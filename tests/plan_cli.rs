@@ -344,8 +344,9 @@ fn compare_pools_the_papers_l9_conditions_by_default() {
     assert_eq!(conditions.len(), 9, "{v}");
     assert!(v["condition_set"].as_str().unwrap().contains("L9"));
     assert!(v["model_critical_deg"].is_null());
-    // Each condition's centre is that condition's model angle (checked for the ogive/35CrMnSi
-    // row at 800 m/s against `ricochet critical-angle`).
+    // Each condition's centre is that condition's predictive mean, and the physics angle is
+    // beside it (checked for the ogive/35CrMnSi row at 800 m/s against `ricochet
+    // critical-angle`: its `prediction.mean_deg` and `critical_obliquity_deg`).
     let ogive = conditions
         .iter()
         .find(|c| c["label"] == "ogive/35CrMnSi/800")
@@ -360,10 +361,15 @@ fn compare_pools_the_papers_l9_conditions_by_default() {
         "800",
         "--format",
         "json",
-    ]))["critical_obliquity_deg"]
-        .as_f64()
-        .unwrap();
-    assert!((ogive["model_critical_deg"].as_f64().unwrap() - direct).abs() < 1e-9);
+    ]));
+    let mean = direct["prediction"]["mean_deg"].as_f64().unwrap();
+    let physics = direct["critical_obliquity_deg"].as_f64().unwrap();
+    assert!((ogive["model_critical_deg"].as_f64().unwrap() - mean).abs() < 1e-9);
+    assert!((ogive["physics_critical_deg"].as_f64().unwrap() - physics).abs() < 1e-9);
+    assert_eq!(
+        ogive["predictive_sd_deg"].as_f64().unwrap(),
+        direct["prediction"]["sd_deg"].as_f64().unwrap()
+    );
     let centres: Vec<f64> = conditions
         .iter()
         .map(|c| c["model_critical_deg"].as_f64().unwrap())
