@@ -482,7 +482,16 @@ fn half_normal(base: &anova::AnovaTable, unit: &str) -> Option<report::HalfNorma
             None,
         ),
     };
-    Some(report::HalfNormalData {
+    Some(half_normal_data(&points, unit, margin_of_error))
+}
+
+/// The half-normal figure's data from Lenth's points, with the margin of error drawn when given.
+pub(super) fn half_normal_data(
+    points: &[crate::stats::lenth::HalfNormalPoint],
+    unit: &str,
+    margin_of_error: Option<f64>,
+) -> report::HalfNormalData {
+    report::HalfNormalData {
         y_label: report::with_unit("absolute contrast", unit),
         points: points
             .iter()
@@ -493,7 +502,7 @@ fn half_normal(base: &anova::AnovaTable, unit: &str) -> Option<report::HalfNorma
             })
             .collect(),
         margin_of_error,
-    })
+    }
 }
 
 /// Warnings for terms pooled into the error that are themselves significant against the

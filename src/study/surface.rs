@@ -23,7 +23,7 @@ use super::responses::Observations;
 use super::{ranking, Study, StudyError};
 use crate::design::properties::helmert;
 use crate::design::rsm;
-use crate::plot::{ContributionBar, FactorEffect, HalfNormalPoint, LevelEffect};
+use crate::plot::{ContributionBar, FactorEffect, LevelEffect};
 use crate::report::{self, fmt_num, AnovaRow, AnovaSection, RankEntry, Report};
 use crate::stats::{f_p_value, regress, sum};
 
@@ -650,19 +650,11 @@ fn half_normal(c: &Columns, fd: &Fitted, unit: &str) -> Option<report::HalfNorma
         at += cols.len();
     }
     let l = crate::stats::lenth::analyse(&contrasts).ok()?;
-    Some(report::HalfNormalData {
-        y_label: report::with_unit("absolute contrast", unit),
-        points: l
-            .points
-            .iter()
-            .map(|p| HalfNormalPoint {
-                label: p.label.clone(),
-                abs_effect: p.contrast.abs(),
-                quantile: p.half_normal_quantile,
-            })
-            .collect(),
-        margin_of_error: (fd.fit.df_residual == 0).then_some(l.margin_of_error),
-    })
+    Some(super::analysis::half_normal_data(
+        &l.points,
+        unit,
+        (fd.fit.df_residual == 0).then_some(l.margin_of_error),
+    ))
 }
 
 /// Analyses a study whose plan carries a [`DesignModel`] and fills the report.
