@@ -539,7 +539,7 @@ impl Posterior {
     }
 
     /// The posterior, or None when the first pass already shows that its `level` interval is
-    /// wider than `max_half_width` either side of the median (see [`half_width_bound`]): the
+    /// wider than `max_half_width` either side of the median (see `half_width_bound`): the
     /// cheap screen of the simulation's stop rule, which skips the grids.
     pub fn screened(
         history: &[super::Shot],
