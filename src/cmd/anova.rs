@@ -41,9 +41,10 @@ use crate::table::Table;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
-/// `anova` arguments.
+/// The input of every factorial command (`anova`, `range`, `audit`): a data file, its response
+/// and factor columns, and the design's levels.
 #[derive(Debug, Clone, Args)]
-pub struct AnovaArgs {
+pub struct FactorialInput {
     /// The data file (CSV or Parquet).
     pub data: PathBuf,
     /// Response column(s); several columns are replicates of each row.
@@ -52,6 +53,33 @@ pub struct AnovaArgs {
     /// Factor columns, comma-separated.
     #[arg(long, required = true, value_delimiter = ',')]
     pub factors: Vec<String>,
+    /// The design's levels of a factor, e.g. nose=conical,hemispherical,ogive (repeatable).
+    #[arg(long)]
+    pub levels: Vec<String>,
+}
+
+impl FactorialInput {
+    /// The library's request for this input (the `--levels` specs parsed).
+    pub(super) fn request(&self) -> Result<FactorialRequest, CliError> {
+        Ok(FactorialRequest {
+            responses: self.response.clone(),
+            factors: self.factors.clone(),
+            levels: factorial::parse_level_specs(&self.levels)?,
+        })
+    }
+
+    /// Reads the whole file into a factorial data set (every observation kept).
+    pub(super) fn read(&self) -> Result<(Table, Factorial), CliError> {
+        Ok(factorial::read(&self.data, &self.request()?)?)
+    }
+}
+
+/// `anova` arguments.
+#[derive(Debug, Clone, Args)]
+pub struct AnovaArgs {
+    /// The data file, its response and factor columns, and the design's levels.
+    #[command(flatten)]
+    pub input: FactorialInput,
     /// Interaction terms such as A:B (repeatable or comma-separated).
     #[arg(long, value_delimiter = ',')]
     pub interaction: Vec<String>,
@@ -65,9 +93,6 @@ pub struct AnovaArgs {
     /// Sums of squares for the terms.
     #[arg(long, value_enum, default_value_t = SsType::Sequential)]
     pub ss_type: SsType,
-    /// The design's levels of a factor, e.g. nose=conical,hemispherical,ogive (repeatable).
-    #[arg(long)]
-    pub levels: Vec<String>,
     /// Also predict the response at the best levels of the unpooled factors.
     #[arg(long)]
     pub optimum: bool,
@@ -113,22 +138,6 @@ impl From<FactorialError> for CliError {
     fn from(e: FactorialError) -> Self {
         CliError::from_classified(e)
     }
-}
-
-/// Reads factor columns and response column(s) from a file through the library's factorial
-/// reader (`--levels NAME=l1,l2` specifications parsed here).
-pub(super) fn read_factorial(
-    path: &Path,
-    responses: &[String],
-    factor_names: &[String],
-    levels: &[String],
-) -> Result<(Table, Factorial), CliError> {
-    let request = FactorialRequest {
-        responses: responses.to_vec(),
-        factors: factor_names.to_vec(),
-        levels: factorial::parse_level_specs(levels)?,
-    };
-    Ok(factorial::read(path, &request)?)
 }
 
 /// Formats a number for tables: up to 10 significant digits, exponent form when very large or
@@ -196,18 +205,13 @@ pub fn run(args: AnovaArgs) -> CmdResult {
     let started = std::time::Instant::now();
     let (report, read_s, parsed_s) = if args.diagnostics {
         // The diagnostics need every observation: the whole-file reader.
-        let (_, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
+        let (_, data) = args.input.read()?;
         let parsed_s = started.elapsed().as_secs_f64();
         let report = anova_run::run(&data, &request(&args));
         (report, data.read_s, parsed_s)
     } else {
         // Otherwise the file streams into cells (memory of one chunk and the cells).
-        let factorial_request = FactorialRequest {
-            responses: args.response.clone(),
-            factors: args.factors.clone(),
-            levels: factorial::parse_level_specs(&args.levels)?,
-        };
-        let data = read_cells(&args.data, &factorial_request, args.chunk_rows)?;
+        let data = read_cells(&args.input.data, &args.input.request()?, args.chunk_rows)?;
         let parsed_s = started.elapsed().as_secs_f64();
         (
             anova_run::run_cells(&data, &request(&args)),
@@ -215,7 +219,7 @@ pub fn run(args: AnovaArgs) -> CmdResult {
             parsed_s,
         )
     };
-    let report = report.map_err(|e| stats_err(&args.data, e))?;
+    let report = report.map_err(|e| stats_err(&args.input.data, e))?;
     if args.timings {
         eprintln!(
             "read {:.3} s, parse {:.3} s, fit {:.3} s",
@@ -256,7 +260,7 @@ fn print_table(args: &AnovaArgs, result: &AnovaTable) {
     if args.format == Format::Table {
         println!(
             "ANOVA of {} ({} observations, {} cells), sums of squares type {}",
-            args.response.join(","),
+            args.input.response.join(","),
             result.n,
             result.cells,
             result.ss_type

@@ -10,7 +10,7 @@
 //! 1-based index or a Roman numeral (I, II, III as printed in papers), empty for ranges. The value
 //! is kept as text so that its printed precision is known.
 
-use super::anova::{fmt_num, read_factorial, stats_err};
+use super::anova::{fmt_num, stats_err, FactorialInput};
 use super::grid::print_grid;
 use super::{print_json, CliError, CmdResult, Format};
 use crate::stats::audit::{self, Finding, Published, Statistic};
@@ -22,20 +22,12 @@ use std::path::{Path, PathBuf};
 /// `audit` arguments.
 #[derive(Debug, Clone, Args)]
 pub struct AuditArgs {
-    /// The raw data (CSV or Parquet).
-    pub data: PathBuf,
-    /// Response column(s).
-    #[arg(long, required = true, value_delimiter = ',')]
-    pub response: Vec<String>,
-    /// Factor columns.
-    #[arg(long, required = true, value_delimiter = ',')]
-    pub factors: Vec<String>,
+    /// The data file, its response and factor columns, and the design's levels.
+    #[command(flatten)]
+    pub input: FactorialInput,
     /// The published figures (factor,level,statistic,value).
     #[arg(long)]
     pub published: PathBuf,
-    /// The design's levels of a factor, e.g. nose=conical,hemispherical,ogive (repeatable).
-    #[arg(long)]
-    pub levels: Vec<String>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -145,14 +137,14 @@ pub(super) fn audit_and_print(
 
 /// Runs `audit`.
 pub fn run(args: AuditArgs) -> CmdResult {
-    let (_, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
+    let (_, data) = args.input.read()?;
     let analysis = range::analyse_in_frame(
         &data.factors,
         &data.y,
         &data.offset,
         RangeOptions::default(),
     )
-    .map_err(|e| stats_err(&args.data, e))?;
+    .map_err(|e| stats_err(&args.input.data, e))?;
     let findings = audit_and_print(&analysis, &args.published, args.format, true)?;
     if args.format == Format::Json {
         print_json(&serde_json::json!({
@@ -165,7 +157,7 @@ pub fn run(args: AuditArgs) -> CmdResult {
         return Err(CliError::check_failed(format!(
             "{bad} published figure(s) in {} do not follow from {}",
             args.published.display(),
-            args.data.display()
+            args.input.data.display()
         )));
     }
     Ok(())

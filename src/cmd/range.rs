@@ -14,7 +14,7 @@
 //! line, with its own header. `--published` lists printed figures
 //! that do not follow (see `ricochet audit`) and exits 3 when there are any.
 
-use super::anova::{fmt_cell, fmt_num, read_factorial, stats_err};
+use super::anova::{fmt_cell, fmt_num, stats_err, FactorialInput};
 use super::audit::audit_and_print;
 use super::grid::print_grid;
 use super::{print_json, CliError, CmdResult, Format};
@@ -27,23 +27,15 @@ use std::path::PathBuf;
 /// `range` arguments.
 #[derive(Debug, Clone, Args)]
 pub struct RangeArgs {
-    /// The data file (CSV or Parquet).
-    pub data: PathBuf,
-    /// Response column(s); several columns are replicates of each row.
-    #[arg(long, required = true, value_delimiter = ',')]
-    pub response: Vec<String>,
-    /// Factor columns, comma-separated.
-    #[arg(long, required = true, value_delimiter = ',')]
-    pub factors: Vec<String>,
+    /// The data file, its response and factor columns, and the design's levels.
+    #[command(flatten)]
+    pub input: FactorialInput,
     /// Smaller response is better (best level = smallest mean).
     #[arg(long)]
     pub smaller_is_better: bool,
     /// Also analyse the runs' signal-to-noise ratios.
     #[arg(long, value_enum)]
     pub sn: Option<SnKind>,
-    /// The design's levels of a factor, e.g. nose=conical,hemispherical,ogive (repeatable).
-    #[arg(long)]
-    pub levels: Vec<String>,
     /// Published figures to check (factor,level,statistic,value).
     #[arg(long)]
     pub published: Option<PathBuf>,
@@ -126,37 +118,37 @@ fn with_marginal_means(
         Ok(t) => t,
         // Orthogonal data need no model: the raw means are the least-squares means.
         Err(_) if orthogonal => return Ok(analysis),
-        Err(e) => return Err(stats_err(&args.data, e)),
+        Err(e) => return Err(stats_err(&args.input.data, e)),
     };
     range::use_marginal_means(&mut analysis, &data.factors, &fit.model, 0.95, &|v| {
         data.offset.restore(v)
     })
-    .map_err(|e| stats_err(&args.data, e))?;
+    .map_err(|e| stats_err(&args.input.data, e))?;
     Ok(analysis)
 }
 
 /// Runs `range`.
 pub fn run(args: RangeArgs) -> CmdResult {
-    let (_, data) = read_factorial(&args.data, &args.response, &args.factors, &args.levels)?;
+    let (_, data) = args.input.read()?;
     let goal = if args.smaller_is_better {
         Goal::Smaller
     } else {
         Goal::Larger
     };
     let raw = range::analyse_in_frame(&data.factors, &data.y, &data.offset, RangeOptions { goal })
-        .map_err(|e| stats_err(&args.data, e))?;
+        .map_err(|e| stats_err(&args.input.data, e))?;
     let analysis = with_marginal_means(&args, &data, raw.clone())?;
     let sn_part = match args.sn {
         None => None,
         Some(kind) => {
             let mut runs = sn::group_runs(&data.factors, &data.y);
             let ratios = sn::ratios_in_frame(kind, &runs, &data.offset)
-                .map_err(|e| stats_err(&args.data, e))?;
+                .map_err(|e| stats_err(&args.input.data, e))?;
             for r in &mut runs.replicates {
                 r.iter_mut().for_each(|v| *v = data.offset.restore(*v));
             }
             let r = range::analyse(&runs.factors, &ratios, RangeOptions { goal: Goal::Larger })
-                .map_err(|e| stats_err(&args.data, e))?;
+                .map_err(|e| stats_err(&args.input.data, e))?;
             Some((kind, runs, ratios, r))
         }
     };
@@ -167,7 +159,7 @@ pub fn run(args: RangeArgs) -> CmdResult {
     };
     if args.format == Format::Json {
         let mut v = json!({
-            "response": args.response.join(","),
+            "response": args.input.response.join(","),
             "goal": analysis.goal,
             "n": analysis.n,
             "grand_mean": analysis.grand_mean,
@@ -192,7 +184,7 @@ pub fn run(args: RangeArgs) -> CmdResult {
         print_json(&v)?;
     } else {
         print_analysis(
-            &format!("Range analysis of {}", args.response.join(",")),
+            &format!("Range analysis of {}", args.input.response.join(",")),
             &analysis,
             args.format,
         );
