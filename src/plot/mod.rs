@@ -34,6 +34,8 @@ pub(crate) use style::{
 };
 pub use trajectory::{trajectory_svg, TrajectoryPath, TrajectoryPlot};
 
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::ops::Range;
@@ -208,15 +210,11 @@ pub(crate) fn numeric_chart<'a, 'b>(
     y_desc: &str,
 ) -> Result<NumericChart<'a, 'b>, Box<dyn std::error::Error>> {
     let mut chart = house_builder(root, title, title_px).build_cartesian_2d(x, y)?;
-    chart
-        .configure_mesh()
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style((FONT, TICK_PX))
-        .axis_desc_style((FONT, AXIS_PX))
-        .x_desc(axis_name(x_desc))
-        .y_desc(axis_name(y_desc))
-        .draw()?;
+    house_mesh(
+        chart.configure_mesh().x_label_formatter(&tick),
+        x_desc,
+        y_desc,
+    )?;
     Ok(chart)
 }
 
@@ -239,18 +237,37 @@ pub(crate) fn category_chart<'a, 'b>(
         }
         SegmentValue::Last => String::new(),
     };
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .x_labels(n + 1)
-        .x_label_formatter(&fmt)
-        .y_label_formatter(&tick)
+    house_mesh(
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n + 1)
+            .x_label_formatter(&fmt),
+        x_desc,
+        y_desc,
+    )?;
+    Ok(chart)
+}
+
+/// Finishes a chart's mesh in the house style (few-digit y ticks, tick and axis-name fonts, both
+/// axis names) and draws it; the caller has set up the x axis.
+fn house_mesh<X, Y>(
+    mesh: &mut MeshStyle<'_, '_, X, Y, SVGBackend<'_>>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    X: Ranged + ValueFormatter<X::ValueType>,
+    X::ValueType: std::fmt::Debug,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    mesh.y_label_formatter(&tick)
         .label_style((FONT, TICK_PX))
         .axis_desc_style((FONT, AXIS_PX))
         .x_desc(axis_name(x_desc))
         .y_desc(axis_name(y_desc))
         .draw()?;
-    Ok(chart)
+    Ok(())
 }
 
 /// The legend swatch of a line series: a 20 px stroke in `style`.
