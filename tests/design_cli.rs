@@ -122,6 +122,142 @@ fn plan_array_override() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// The candidate named `name` in a `design plan` JSON answer.
+fn candidate<'a>(v: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    v["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == name)
+        .unwrap_or_else(|| panic!("no candidate {name}: {v}"))
+}
+
+#[test]
+fn plan_weighs_fractions_and_optimal_designs() {
+    let two = |n: usize| -> Vec<String> { (1..=n).map(|i| format!("f{i}=lo,hi")).collect() };
+    let refs = |v: &[String]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+
+    // Nose 4 x velocity 3 with their interaction: 3 + 2 + 6 = 11 degrees of freedom, so at
+    // least 12 runs; the 4 x 3 full factorial has exactly 12, balanced and orthogonal, where
+    // L16(4^5) puts velocity on a dummy level (16 runs, 32 shots twice replicated, against 24).
+    let f = [
+        "nose=flat,hemispherical,ogive,conical",
+        "velocity_m_s=800,900,1000",
+    ];
+    let v = json(
+        &plan_json(
+            &f,
+            &["--interaction", "nose:velocity_m_s", "--replicates", "2"],
+        )
+        .0,
+    );
+    assert_eq!(v["chosen"]["name"], "full factorial 4x3", "{v}");
+    assert_eq!(
+        (v["chosen"]["runs"].as_u64(), v["sheet_runs"].as_u64()),
+        (Some(12), Some(24))
+    );
+    assert_eq!(
+        candidate(&v, "full factorial 4x3")["kind"],
+        "full_factorial"
+    );
+    assert_eq!(candidate(&v, "L16(4^5)")["balanced"], false);
+
+    // Main effects only: 3 + 2 = 5 degrees of freedom, so a D-optimal design of 6 runs; 6 is
+    // not a multiple of 4, so nose cannot be balanced and the rule takes the 12-run full
+    // factorial (the smallest multiple of lcm(4, 3) = 12) and says what it passed over.
+    let v = json(&plan_json(&f, &[]).0);
+    assert_eq!(v["chosen"]["runs"], 12, "{v}");
+    let opt = candidate(&v, "D-optimal(6)");
+    assert_eq!(
+        (opt["kind"].as_str(), opt["runs"].as_u64()),
+        (Some("d_optimal"), Some(6))
+    );
+    assert_eq!(
+        (opt["balanced"].as_bool(), opt["effects_clear"].as_bool()),
+        (Some(false), Some(false))
+    );
+    let d = opt["d_efficiency"].as_f64().unwrap();
+    assert!(d > 0.0 && d < 1.0, "{d}");
+    assert_eq!(v["excluded_cheaper"][0]["name"], "D-optimal(6)");
+    let reason = v["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("excluded the cheaper D-optimal(6) (6 runs"),
+        "{reason}"
+    );
+    assert!(v["d_efficiency_basis"]
+        .as_str()
+        .unwrap()
+        .contains("relative to an orthogonal design"));
+
+    // Seven two-level factors, main effects: 7 degrees of freedom, at least 8 runs; L8(2^7)
+    // and the saturated fraction 2^(7-4) (resolution III: main effects clear of each other)
+    // both have 8, balanced; the catalogue array is listed first at equal runs.
+    let seven = two(7);
+    let v = json(
+        &plan_json(
+            &refs(&seven).iter().map(|s| s.as_str()).collect::<Vec<_>>(),
+            &[],
+        )
+        .0,
+    );
+    assert_eq!(v["chosen"]["runs"], 8, "{v}");
+    let fr = candidate(&v, "2^(7-4)");
+    assert_eq!(
+        (fr["kind"].as_str(), fr["balanced"].as_bool()),
+        (Some("fraction"), Some(true))
+    );
+    assert!(v["excluded_cheaper"].as_array().unwrap().is_empty());
+
+    // Five two-level factors with all ten two-factor interactions: 5 + 10 = 15 degrees of
+    // freedom, at least 16 runs; 2^(5-1) with I = ABCDE (resolution V) aliases each two-factor
+    // interaction with a three-factor one only, so every requested effect is clear.
+    let five = two(5);
+    let mut extra = Vec::new();
+    for i in 1..=5 {
+        for j in (i + 1)..=5 {
+            extra.push("--interaction".to_string());
+            extra.push(format!("f{i}:f{j}"));
+        }
+    }
+    let five_refs: Vec<&str> = five.iter().map(|s| s.as_str()).collect();
+    let extra_refs: Vec<&str> = extra.iter().map(|s| s.as_str()).collect();
+    let v = json(&plan_json(&five_refs, &extra_refs).0);
+    assert_eq!(v["chosen"]["runs"], 16, "{v}");
+    let fr = candidate(&v, "2^(5-1)");
+    assert_eq!(
+        (fr["effects_clear"].as_bool(), fr["balanced"].as_bool()),
+        (Some(true), Some(true))
+    );
+    assert!((fr["d_efficiency"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+
+    // The override takes an optimal design or a fraction by name.
+    let v = json(&plan_json(&f, &["--array", "D-optimal(6)"]).0);
+    assert_eq!(
+        (v["chosen"]["name"].as_str(), v["sheet_runs"].as_u64()),
+        (Some("D-optimal(6)"), Some(6))
+    );
+    let seven_refs: Vec<&str> = seven.iter().map(|s| s.as_str()).collect();
+    let v = json(&plan_json(&seven_refs, &["--array", "2^(7-4)"]).0);
+    assert_eq!(v["chosen"]["name"], "2^(7-4)");
+
+    // Four three-level factors with a:b: 8 + 4 = 12 degrees of freedom; L9 is too small and
+    // L27 holds a:b on two columns. Whatever cheaper designs are weighed (D-optimal at 13 and
+    // at 15 = the smallest multiple of 3 runs), each one passed over is unbalanced or has
+    // correlated effects.
+    let three: Vec<String> = ["a", "b", "c", "d"]
+        .iter()
+        .map(|n| format!("{n}=1,2,3"))
+        .collect();
+    let three_refs: Vec<&str> = three.iter().map(|s| s.as_str()).collect();
+    let v = json(&plan_json(&three_refs, &["--interaction", "a:b"]).0);
+    let runs = v["chosen"]["runs"].as_u64().unwrap();
+    assert!(runs <= 27, "{v}");
+    for x in v["excluded_cheaper"].as_array().unwrap() {
+        assert!(x["runs"].as_u64().unwrap() < runs);
+        assert!(x["balanced"] == false || x["effects_clear"] == false, "{x}");
+    }
+}
+
 #[test]
 fn fractional_seven_factors_in_sixteen_runs() {
     // The minimum-aberration 2^(7-3) is resolution IV with seven words of length four

@@ -9,13 +9,14 @@
 //! The other design kinds (fractional, ccd, bbd, optimal, dsd, power) live in `design/kinds.rs`.
 //!
 //! Prints the array, why it was chosen, the columns used (factors, interactions, error) and the
-//! runners-up, and writes the sheet. JSON adds `chosen: {name, runs}` and
-//! `candidates: [{name, runs, balanced, d_efficiency}]`.
+//! runners-up, and writes the sheet. JSON adds `chosen: {name, runs}`,
+//! `candidates: [{name, runs, balanced, d_efficiency, kind, effects_clear}]`, the cheaper
+//! designs the rule passed over (`excluded_cheaper`, same shape) and `d_efficiency_basis`.
 
 mod kinds;
 
 use super::{print_json, CliError, CmdResult, Format};
-use crate::design::assign::{plan_with, ArrayChoice, Factor};
+use crate::design::assign::{plan_with, ArrayChoice, Factor, D_EFFICIENCY_BASIS};
 use crate::design::runsheet::{Options, RunSheet};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -153,6 +154,8 @@ fn plan_cmd(p: PlanArgs) -> CmdResult {
                 "chosen": {"name": a.name(), "runs": a.runs()},
                 "reason": choice.reason,
                 "candidates": choice.candidates,
+                "excluded_cheaper": choice.excluded_cheaper,
+                "d_efficiency_basis": D_EFFICIENCY_BASIS,
                 "factors": factors,
                 "interactions": inter,
                 "error_columns": cols1(&assignment.error_columns),
@@ -197,13 +200,14 @@ fn plan_cmd(p: PlanArgs) -> CmdResult {
                 "  error columns        {:?}",
                 cols1(&assignment.error_columns)
             );
-            println!("designs that fit (runs, balanced, D-efficiency):");
+            println!("designs that fit (runs, balanced, effects clear, D-efficiency):");
             for c in &choice.candidates {
                 println!(
-                    "  {:<28} {:>5}  {:<5}  {:.4}",
-                    c.name, c.runs, c.balanced, c.d_efficiency
+                    "  {:<28} {:>5}  {:<5}  {:<5}  {:.4}",
+                    c.name, c.runs, c.balanced, c.effects_clear, c.d_efficiency
                 );
             }
+            println!("  (D-efficiency: {D_EFFICIENCY_BASIS})");
             println!(
                 "wrote {} runs ({} replicates, {} blocks, seed {}) to {}",
                 sheet.rows.len(),

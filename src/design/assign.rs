@@ -99,9 +99,32 @@ impl Assignment {
     pub fn uses_dummy_levels(&self, f: usize) -> bool {
         self.array.levels()[self.columns[f]] as usize != self.factors[f].level_count()
     }
-    /// Whether every factor holds each of its levels equally often (no dummy levels).
+    /// Whether every factor holds each of its levels equally often (no dummy levels, and equal
+    /// level counts: an optimal design need not have them).
     pub fn balanced(&self) -> bool {
-        (0..self.factors.len()).all(|f| !self.uses_dummy_levels(f))
+        (0..self.factors.len()).all(|f| {
+            let mut n = vec![0usize; self.factors[f].level_count()];
+            for r in 0..self.array.runs() {
+                n[self.factor_level(r, f)] += 1;
+            }
+            !self.uses_dummy_levels(f) && n.iter().all(|&c| c == n[0])
+        })
+    }
+    /// Whether the requested effects are clear of each other: the centred contrasts of every
+    /// main effect and requested interaction are orthogonal to those of every other one (true
+    /// for an array the column search accepted; an optimal design is usually correlated).
+    pub fn effects_clear(&self) -> bool {
+        let main: Vec<DMatrix<f64>> = (0..self.factors.len())
+            .map(|f| factor_contrasts(&self.array, self.columns[f], self.factors[f].level_count()))
+            .collect();
+        let mut blocks: Vec<DMatrix<f64>> = self
+            .interactions
+            .iter()
+            .map(|(x, y, _)| centre(product(&main[*x], &main[*y])))
+            .collect();
+        blocks.extend(main);
+        (0..blocks.len())
+            .all(|i| ((i + 1)..blocks.len()).all(|j| orthogonal(&blocks[i], &blocks[j])))
     }
     /// The model matrix of the request: intercept, orthonormal (Helmert) contrasts of every
     /// factor's levels, and the products of those for each requested interaction.
@@ -167,9 +190,31 @@ pub struct Candidate {
     pub runs: usize,
     /// Every factor holds each of its levels equally often.
     pub balanced: bool,
-    /// D-efficiency of the requested model (see [`Assignment::d_efficiency`]).
+    /// D-efficiency of the requested model (see [`Assignment::d_efficiency`]): relative to an
+    /// orthogonal design balanced for every factor with the same runs (which has 1).
     pub d_efficiency: f64,
+    /// What the design is.
+    pub kind: DesignKind,
+    /// The requested effects are clear of each other (see [`Assignment::effects_clear`]).
+    pub effects_clear: bool,
 }
+
+/// Where a candidate of [`plan_with`] comes from.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DesignKind {
+    /// A catalogue or constructed orthogonal array.
+    OrthogonalArray,
+    /// The full factorial of the requested levels.
+    FullFactorial,
+    /// A minimum-aberration two-level fraction 2^(k-p).
+    Fraction,
+    /// A D-optimal exact design for the requested model.
+    DOptimal,
+}
+
+/// How [`Candidate::d_efficiency`] is defined, as printed beside it.
+pub const D_EFFICIENCY_BASIS: &str = "det(X'X/N)^(1/p) of the requested model with orthonormal contrasts, relative to an orthogonal design balanced for every factor with the same runs (1)";
 
 /// The result of [`plan_with`]: the assignment, why it was chosen, and the designs that fit.
 #[derive(Debug, Clone)]
@@ -180,6 +225,9 @@ pub struct Choice {
     pub reason: String,
     /// The designs that fit, fewest runs first (the chosen one among them).
     pub candidates: Vec<Candidate>,
+    /// The designs with fewer runs than the chosen one that the automatic rule passed over
+    /// (unbalanced, or effects not clear of each other), fewest runs first.
+    pub excluded_cheaper: Vec<Candidate>,
 }
 
 /// The fixed arrays [`plan`] considers, smallest first (the full factorial of the request is
@@ -317,11 +365,7 @@ fn try_array(
     factors: &[Factor],
     inter: &[(usize, usize)],
 ) -> Option<Assignment> {
-    let dof: usize = factors.iter().map(|f| f.level_count() - 1).sum::<usize>()
-        + inter
-            .iter()
-            .map(|&(x, y)| (factors[x].level_count() - 1) * (factors[y].level_count() - 1))
-            .sum::<usize>();
+    let dof = request_dof(factors, inter);
     if dof + 1 > a.runs() || factors.len() > a.columns() {
         return None;
     }
@@ -419,106 +463,253 @@ pub fn plan(
 /// How many fitting designs [`plan_with`] lists besides the chosen one.
 const RUNNERS_UP: usize = 5;
 
-fn summary(a: &Assignment) -> Candidate {
+fn summary((kind, a): &(DesignKind, Assignment)) -> Candidate {
     Candidate {
         name: a.array.name().to_string(),
         runs: a.array.runs(),
         balanced: a.balanced(),
         d_efficiency: a.d_efficiency(),
+        kind: *kind,
+        effects_clear: a.effects_clear(),
     }
 }
 
-/// Like [`plan`], with an override of the choice and the list of designs that fit.
+/// Degrees of freedom of the request (main effects and interactions, without the intercept).
+fn request_dof(factors: &[Factor], inter: &[(usize, usize)]) -> usize {
+    factors.iter().map(|f| f.level_count() - 1).sum::<usize>()
+        + inter
+            .iter()
+            .map(|&(x, y)| (factors[x].level_count() - 1) * (factors[y].level_count() - 1))
+            .sum::<usize>()
+}
+
+/// Factor `f` on column `f` of a design built for the request (an optimal design): no
+/// carrying or error columns; `None` when the model is not estimable on it.
+fn direct(a: &OrthogonalArray, factors: &[Factor], inter: &[(usize, usize)]) -> Option<Assignment> {
+    let fit = Assignment {
+        array: a.clone(),
+        factors: factors.to_vec(),
+        columns: (0..factors.len()).collect(),
+        interactions: inter.iter().map(|&(x, y)| (x, y, Vec::new())).collect(),
+        error_columns: Vec::new(),
+    };
+    (fit.d_efficiency() > 1e-9).then_some(fit)
+}
+
+/// The arrays for the request, fewest runs first: the fixed ones, the full factorial after
+/// the arrays of its run count, and (every factor at two levels) the fractions after those.
+fn array_candidates(
+    counts: Option<&[u8]>,
+    full: Option<&OrthogonalArray>,
+    dof: usize,
+) -> Vec<(DesignKind, OrthogonalArray)> {
+    let mut cands: Vec<(DesignKind, OrthogonalArray)> = candidates()
+        .into_iter()
+        .map(|a| (DesignKind::OrthogonalArray, a))
+        .collect();
+    let mut add = |kind: DesignKind, a: OrthogonalArray| {
+        let at = cands.partition_point(|(_, c)| c.runs() <= a.runs());
+        cands.insert(at, (kind, a));
+    };
+    if let Some(f) = full {
+        add(DesignKind::FullFactorial, f.clone());
+    }
+    if let Some(c) = counts.filter(|c| c.iter().all(|&s| s == 2)) {
+        for fr in cand::fractions(c.len(), dof + 1) {
+            add(DesignKind::Fraction, fr);
+        }
+    }
+    cands
+}
+
+/// Whether the automatic rule may take the design: balanced and the effects clear.
+fn eligible(c: &Candidate) -> bool {
+    c.balanced && c.effects_clear
+}
+
+/// What keeps a candidate from the automatic choice, for the reason sentence.
+fn flaws(c: &Candidate) -> String {
+    let mut v = Vec::new();
+    if !c.balanced {
+        v.push("not balanced");
+    }
+    if !c.effects_clear {
+        v.push("effects correlated");
+    }
+    v.join(", ")
+}
+
+/// The automatic choice among `list` (fewest runs first): the first balanced design with the
+/// effects clear, else the first with the effects clear, else the first; with the reason.
+fn auto_pick(list: &[Candidate]) -> Option<(usize, String)> {
+    if let Some(i) = list.iter().position(eligible) {
+        let c = &list[i];
+        let mut why = format!(
+            "{} has the fewest runs ({}) of the designs that estimate the requested effects clear of each other with every factor balanced",
+            c.name, c.runs
+        );
+        if let Some(x) = list.iter().find(|x| x.runs < c.runs) {
+            why.push_str(&format!(
+                "; the balance rule excluded the cheaper {} ({} runs, D-efficiency {:.4}: {})",
+                x.name,
+                x.runs,
+                x.d_efficiency,
+                flaws(x)
+            ));
+        }
+        return Some((i, why));
+    }
+    if let Some(i) = list.iter().position(|c| c.effects_clear) {
+        let c = &list[i];
+        let why = format!(
+            "no candidate is balanced for every factor; {} has the fewest runs ({}) with the requested effects clear of each other and uses dummy levels",
+            c.name, c.runs
+        );
+        return Some((i, why));
+    }
+    list.first().map(|c| {
+        (
+            0,
+            format!(
+                "no candidate estimates the requested effects clear of each other; {} has the fewest runs ({}) and estimates them correlated (D-efficiency {:.4})",
+                c.name, c.runs, c.d_efficiency
+            ),
+        )
+    })
+}
+
+/// Like [`plan`], with an override of the choice and the list of designs that fit. Besides the
+/// arrays, the candidates are the minimum-aberration fractions (every factor at two levels)
+/// and D-optimal designs at the model's run count and at the smallest balanced multiple of
+/// the level counts (when cheaper than every balanced design with clear effects).
 pub fn plan_with(
     factors: &[Factor],
     interactions: &[(String, String)],
     choice: &ArrayChoice,
 ) -> Result<Choice, DesignError> {
     let inter = check_request(factors, interactions)?;
-    let mut cands = candidates();
     // More than 255 levels fit no array (levels are bytes), the full factorial included.
     let counts: Option<Vec<u8>> = factors
         .iter()
         .map(|f| u8::try_from(f.level_count()).ok())
         .collect();
-    let full = counts.and_then(|c| cand::full_factorial(&c));
-    if let Some(f) = &full {
-        let at = cands.partition_point(|a| a.runs() <= f.runs());
-        cands.insert(at, f.clone());
-    }
-    // The fits, fewest runs first, until a balanced one and the runners-up are in.
-    let mut fits: Vec<Assignment> = Vec::new();
-    for a in &cands {
-        let have_balanced = fits.iter().any(|f| f.balanced());
-        if have_balanced && fits.len() > RUNNERS_UP {
+    let full = counts.as_deref().and_then(cand::full_factorial);
+    let dof = request_dof(factors, &inter);
+    let cands = array_candidates(counts.as_deref(), full.as_ref(), dof);
+    // The fits, fewest runs first, until an eligible one and the runners-up are in.
+    let mut fits: Vec<(DesignKind, Assignment)> = Vec::new();
+    let mut list: Vec<Candidate> = Vec::new();
+    for (kind, a) in &cands {
+        if list.iter().any(eligible) && fits.len() > RUNNERS_UP {
             break;
         }
         if let Some(fit) = try_array(a, factors, &inter) {
-            fits.push(fit);
+            let f = (*kind, fit);
+            list.push(summary(&f));
+            fits.push(f);
         }
     }
-    let list: Vec<Candidate> = fits.iter().map(summary).collect();
-    let (assignment, reason) = match choice {
-        ArrayChoice::Auto => {
-            let Some(pos) = fits
-                .iter()
-                .position(|f| f.balanced())
-                .or((!fits.is_empty()).then_some(0))
-            else {
-                return Err(no_fit(factors, &inter, &cands));
-            };
-            let a = fits.swap_remove(pos);
-            let why = if a.balanced() {
-                format!(
-                    "{} has the fewest runs ({}) of the designs that estimate the requested effects clear of each other with every factor balanced",
-                    a.array.name(),
-                    a.array.runs()
-                )
-            } else {
-                format!(
-                    "no candidate is balanced for every factor; {} has the fewest runs ({}) and uses dummy levels",
-                    a.array.name(),
-                    a.array.runs()
-                )
-            };
-            (a, why)
+    if let Some(c) = &counts {
+        let cheapest = list
+            .iter()
+            .find(|c| eligible(c))
+            .map_or(usize::MAX, |c| c.runs);
+        let step = cand::balanced_run_step(c);
+        let mut runs = vec![dof + 1, (dof + 1).div_ceil(step) * step];
+        runs.dedup();
+        runs.retain(|&n| n < cheapest);
+        for d in cand::d_optimal(c, &inter, &runs) {
+            if let Some(fit) = direct(&d, factors, &inter) {
+                let f = (DesignKind::DOptimal, fit);
+                let at = list.partition_point(|c| c.runs <= d.runs());
+                list.insert(at, summary(&f));
+                fits.insert(at, f);
+            }
         }
+    }
+    let (pos, reason) = match choice {
+        ArrayChoice::Auto => auto_pick(&list).ok_or_else(|| no_fit(factors, &inter, &cands))?,
         ArrayChoice::Full => {
-            let f = full.ok_or_else(|| {
+            let f = full.as_ref().ok_or_else(|| {
                 DesignError::NoFit(format!(
                     "the full factorial of these factors has more than {} runs",
                     cand::MAX_FULL_FACTORIAL_RUNS
                 ))
             })?;
-            let a = try_array(&f, factors, &inter).ok_or_else(|| {
+            let fit = try_array(f, factors, &inter).ok_or_else(|| {
                 DesignError::NoFit(format!("{} does not fit the request", f.name()))
             })?;
+            let why = "the full factorial, asked for with --array full".to_string();
             (
-                a,
-                "the full factorial, asked for with --array full".to_string(),
+                place(&mut fits, &mut list, DesignKind::FullFactorial, fit),
+                why,
             )
         }
         ArrayChoice::Named(name) => {
-            let named = cands
-                .iter()
-                .find(|a| a.name().eq_ignore_ascii_case(name))
-                .cloned()
-                .map_or_else(|| catalogue::lookup(name), Ok)?;
-            let a = try_array(&named, factors, &inter).ok_or_else(|| {
-                DesignError::NoFit(format!(
-                    "{} cannot hold these factors with the requested interactions clear of the main effects and of each other",
-                    named.name()
-                ))
-            })?;
-            let why = format!("{}, asked for by name", named.name());
-            (a, why)
+            let (kind, fit) = named_fit(name, &fits, &cands, factors, &inter)?;
+            let why = format!("{}, asked for by name", fit.array.name());
+            (place(&mut fits, &mut list, kind, fit), why)
         }
     };
+    let chosen_runs = list[pos].runs;
     Ok(Choice {
-        assignment,
+        assignment: fits.swap_remove(pos).1,
         reason,
+        excluded_cheaper: list
+            .iter()
+            .filter(|c| c.runs < chosen_runs)
+            .cloned()
+            .collect(),
         candidates: list,
     })
+}
+
+/// The index of `fit` among the fits, added in run order when it is not listed yet.
+fn place(
+    fits: &mut Vec<(DesignKind, Assignment)>,
+    list: &mut Vec<Candidate>,
+    kind: DesignKind,
+    fit: Assignment,
+) -> usize {
+    if let Some(i) = list.iter().position(|c| c.name == fit.array.name()) {
+        return i;
+    }
+    let f = (kind, fit);
+    let at = list.partition_point(|c| c.runs <= f.1.array.runs());
+    list.insert(at, summary(&f));
+    fits.insert(at, f);
+    at
+}
+
+/// The fit of a design named with `--array`: a listed fit (an optimal design among them), a
+/// candidate array, or a catalogue name (forgiving, as `oa show`).
+fn named_fit(
+    name: &str,
+    fits: &[(DesignKind, Assignment)],
+    cands: &[(DesignKind, OrthogonalArray)],
+    factors: &[Factor],
+    inter: &[(usize, usize)],
+) -> Result<(DesignKind, Assignment), DesignError> {
+    if let Some(f) = fits
+        .iter()
+        .find(|(_, f)| f.array.name().eq_ignore_ascii_case(name))
+    {
+        return Ok(f.clone());
+    }
+    let (kind, named) = match cands
+        .iter()
+        .find(|(_, a)| a.name().eq_ignore_ascii_case(name))
+    {
+        Some((k, a)) => (*k, a.clone()),
+        None => (DesignKind::OrthogonalArray, catalogue::lookup(name)?),
+    };
+    let fit = try_array(&named, factors, inter).ok_or_else(|| {
+        DesignError::NoFit(format!(
+            "{} cannot hold these factors with the requested interactions clear of the main effects and of each other",
+            named.name()
+        ))
+    })?;
+    Ok((kind, fit))
 }
 
 /// Checks names and resolves the interactions.
@@ -540,12 +731,13 @@ fn check_request(
 }
 
 /// The error when nothing fits, with what would fit with one interaction fewer.
-fn no_fit(factors: &[Factor], inter: &[(usize, usize)], cands: &[OrthogonalArray]) -> DesignError {
-    let dof: usize = factors.iter().map(|f| f.level_count() - 1).sum::<usize>()
-        + inter
-            .iter()
-            .map(|&(x, y)| (factors[x].level_count() - 1) * (factors[y].level_count() - 1))
-            .sum::<usize>();
+fn no_fit(
+    factors: &[Factor],
+    inter: &[(usize, usize)],
+    cands: &[(DesignKind, OrthogonalArray)],
+) -> DesignError {
+    let cands: Vec<&OrthogonalArray> = cands.iter().map(|(_, a)| a).collect();
+    let dof = request_dof(factors, inter);
     let biggest = cands.last().map_or(0, |a| a.runs());
     let mut msg = format!(
         "no array of up to {biggest} runs fits {} factors with {} interactions ({dof} degrees of freedom, so at least {} runs)",

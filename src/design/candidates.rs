@@ -3,11 +3,15 @@
 //! column of L18 merged), the 2-/4-level replacement arrays OA(2^n, 2^a 4^m) for 8 to 64 runs,
 //! OA(12, 3^1 2^4), the Bose arrays for q = 7, 8, 9, 11, 13 and the 128-run 2-level array.
 //! Every array here is verified (strength 2, or the full factorial's own strength) when built.
-//! This module knows nothing of column assignment.
+//! For a request it also builds the minimum-aberration two-level fractions ([`fractions`]) and
+//! the D-optimal exact designs at the smallest feasible run counts ([`d_optimal`]); those are
+//! designs, not necessarily orthogonal arrays (a D-optimal design is held in the same type, one
+//! column per factor). This module knows nothing of column assignment.
 
 use super::array::OrthogonalArray;
 use super::construct::{max_four_level, verify, Bose, Construction, FourLevelGrouping, RaoHamming};
-use super::{catalogue, DesignError};
+use super::optimal::{optimal_with_pairs, Criterion, Model, OptFactor, Request};
+use super::{catalogue, fractional, DesignError};
 
 /// The largest full factorial offered as a candidate (runs).
 pub const MAX_FULL_FACTORIAL_RUNS: usize = 10_000;
@@ -174,6 +178,89 @@ pub fn fixed() -> Vec<OrthogonalArray> {
     v
 }
 
+/// The minimum-aberration 2^(k-p) fractions of `k` two-level factors at the two smallest run
+/// counts N (powers of two from 4 to 128) with N > k, N >= `min_runs` and N < 2^k (the full
+/// factorial is a candidate of its own), named `2^(k-p)`.
+pub fn fractions(k: usize, min_runs: usize) -> Vec<OrthogonalArray> {
+    let full = 1usize.checked_shl(k as u32).unwrap_or(usize::MAX);
+    (2..=7)
+        .map(|m| 1usize << m)
+        .filter(|&n| n > k && n >= min_runs && n < full)
+        .take(2)
+        .filter_map(|n| fractional::minimum_aberration(k, n).ok())
+        .map(|f| f.to_array())
+        .collect()
+}
+
+/// Least common multiple of the level counts: the runs of a balanced design are its multiples.
+pub fn balanced_run_step(levels: &[u8]) -> usize {
+    fn gcd(a: usize, b: usize) -> usize {
+        if b == 0 {
+            a
+        } else {
+            gcd(b, a % b)
+        }
+    }
+    levels
+        .iter()
+        .fold(1usize, |l, &s| l / gcd(l, s as usize) * s as usize)
+}
+
+/// Most work of one exchange search `runs x candidates x terms^2` that [`d_optimal`] spends
+/// (about a second on this machine); a larger request gets no optimal candidate.
+pub const MAX_OPTIMAL_WORK: usize = 400_000_000;
+
+/// The seed of the exchange's random starts in [`d_optimal`] (fixed: the choice of design does
+/// not depend on the run-order seed).
+pub const OPTIMAL_SEED: u64 = 1;
+
+/// D-optimal exact designs (Fedorov exchange, see [`super::optimal`]) over the full factorial
+/// of `levels` (categorical factors, Helmert contrasts) for main effects plus the interactions
+/// `pairs`, at each of `runs` that is below the full factorial's run count, within
+/// [`MAX_OPTIMAL_WORK`] and estimable; named `D-optimal(N)`, one column per factor.
+pub fn d_optimal(levels: &[u8], pairs: &[(usize, usize)], runs: &[usize]) -> Vec<OrthogonalArray> {
+    let full: usize = levels.iter().map(|&s| s as usize).product();
+    let factors: Vec<OptFactor> = levels
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| OptFactor {
+            name: format!("f{i}"),
+            levels: (0..s).map(|l| l.to_string()).collect(),
+            numeric: None,
+        })
+        .collect();
+    let terms = 1
+        + levels.iter().map(|&s| s as usize - 1).sum::<usize>()
+        + pairs
+            .iter()
+            .map(|&(x, y)| (levels[x] as usize - 1) * (levels[y] as usize - 1))
+            .sum::<usize>();
+    let mut out = Vec::new();
+    for &n in runs {
+        let work = n.saturating_mul(full).saturating_mul(terms * terms);
+        if n >= full || n < terms || work > MAX_OPTIMAL_WORK {
+            continue;
+        }
+        let req = Request {
+            factors: factors.clone(),
+            exclusions: Vec::new(),
+            runs: n,
+            model: Model::Main,
+            criterion: Criterion::D,
+            seed: OPTIMAL_SEED,
+            starts: 5,
+        };
+        let Ok(d) = optimal_with_pairs(&req, pairs) else {
+            continue;
+        };
+        let data: Vec<u8> = d.points.iter().flatten().map(|&l| l as u8).collect();
+        if let Ok(a) = OrthogonalArray::new(format!("D-optimal({n})"), levels.to_vec(), data) {
+            out.push(a);
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -197,6 +284,27 @@ mod tests {
             .iter()
             .any(|a| a.runs() == 8 && a.level_spec() == "2^4 4^1"));
         assert!(r.iter().all(|a| gwlp::strength(a) >= 2));
+    }
+
+    #[test]
+    fn fractions_start_above_the_factor_count_and_stop_below_the_full_factorial() {
+        // 7 factors: N > 7 gives 8 and 16 runs, 2^(7-4) and 2^(7-3).
+        let f = fractions(7, 1);
+        let names: Vec<&str> = f.iter().map(|a| a.name()).collect();
+        assert_eq!(names, ["2^(7-4)", "2^(7-3)"]);
+        // 3 factors: only 4 runs lie between 3 and the full 8 (2^(3-1), resolution III).
+        assert_eq!(fractions(3, 1).len(), 1);
+        assert!(fractions(3, 5).is_empty());
+    }
+
+    #[test]
+    fn d_optimal_designs_are_estimable_at_the_model_size() {
+        // 4 x 3 main effects: 1 + 3 + 2 = 6 terms; 6 runs cannot balance a 4-level factor.
+        let d = d_optimal(&[4, 3], &[], &[6, 12]);
+        assert_eq!(d.len(), 1, "12 runs is the full factorial and is not built");
+        assert_eq!((d[0].name(), d[0].runs()), ("D-optimal(6)", 6));
+        assert!(crate::design::properties::d_efficiency(&d[0]) > 0.5);
+        assert_eq!(balanced_run_step(&[4, 3, 2]), 12);
     }
 
     #[test]

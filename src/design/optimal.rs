@@ -195,15 +195,21 @@ impl Exclusion {
 }
 
 /// The model row of one point (level indices).
-pub fn model_row(factors: &[OptFactor], model: Model, point: &[usize]) -> Vec<f64> {
-    let mains: Vec<Vec<f64>> = factors
+/// The main-effect columns of one point: the coded value of a continuous factor, the
+/// Helmert contrasts of a categorical one.
+fn main_columns(factors: &[OptFactor], point: &[usize]) -> Vec<Vec<f64>> {
+    factors
         .iter()
         .zip(point)
         .map(|(f, &l)| match f.coded(l) {
             Some(x) => vec![x],
             None => helmert(f.levels.len())[l].clone(),
         })
-        .collect();
+        .collect()
+}
+
+pub fn model_row(factors: &[OptFactor], model: Model, point: &[usize]) -> Vec<f64> {
+    let mains = main_columns(factors, point);
     let mut row = vec![1.0];
     for m in &mains {
         row.extend(m);
@@ -394,14 +400,7 @@ pub fn model_row_pairs(
     pairs: &[(usize, usize)],
     point: &[usize],
 ) -> Vec<f64> {
-    let mains: Vec<Vec<f64>> = factors
-        .iter()
-        .zip(point)
-        .map(|(f, &l)| match f.coded(l) {
-            Some(x) => vec![x],
-            None => helmert(f.levels.len())[l].clone(),
-        })
-        .collect();
+    let mains = main_columns(factors, point);
     let mut row = model_row(factors, Model::Main, point);
     for &(i, j) in pairs {
         for a in &mains[i] {
