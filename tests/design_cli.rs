@@ -21,6 +21,13 @@ fn json(o: &Output) -> serde_json::Value {
     serde_json::from_str(&s).unwrap_or_else(|e| panic!("{e}: {s}"))
 }
 
+/// `ricochet design fractional ARGS` (arguments split at spaces).
+fn fractional(args: &str) -> Output {
+    let mut all = vec!["design", "fractional"];
+    all.extend(args.split_whitespace());
+    ricochet(&all)
+}
+
 fn plan_json(factors: &[&str], extra: &[&str]) -> (Output, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("runs.csv");
@@ -124,12 +131,9 @@ fn plan_array_override() {
 
 /// The candidate named `name` in a `design plan` JSON answer.
 fn candidate<'a>(v: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
-    v["candidates"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == name)
-        .unwrap_or_else(|| panic!("no candidate {name}: {v}"))
+    let list = v["candidates"].as_array().expect("candidates is a list");
+    let found = list.iter().find(|c| c["name"] == name);
+    found.unwrap_or_else(|| panic!("no candidate {name}: {v}"))
 }
 
 #[test]
@@ -262,16 +266,7 @@ fn plan_weighs_fractions_and_optimal_designs() {
 fn fractional_seven_factors_in_sixteen_runs() {
     // The minimum-aberration 2^(7-3) is resolution IV with seven words of length four
     // (Montgomery's table of 2^(k-p) designs; FrF2 catalogue 7-3.1).
-    let v = json(&ricochet(&[
-        "design",
-        "fractional",
-        "--factors",
-        "7",
-        "--runs",
-        "16",
-        "--format",
-        "json",
-    ]));
+    let v = json(&fractional("--factors 7 --runs 16 --format json"));
     assert_eq!(v["runs"], 16);
     assert_eq!(v["resolution"], 4);
     assert_eq!(v["generators"].as_array().unwrap().len(), 3);
@@ -301,16 +296,7 @@ fn fractional_seven_factors_in_sixteen_runs() {
         }
     }
     // Asking for resolution V in 16 runs is refused with the run count that reaches it.
-    let o = ricochet(&[
-        "design",
-        "fractional",
-        "--factors",
-        "7",
-        "--runs",
-        "16",
-        "--resolution",
-        "5",
-    ]);
+    let o = fractional("--factors 7 --runs 16 --resolution 5");
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("resolution 5") && stderr(&o).contains("64 runs"),
@@ -321,37 +307,16 @@ fn fractional_seven_factors_in_sixteen_runs() {
 
 #[test]
 fn fractional_blocks_fold_over_and_centre_points() {
-    let v = json(&ricochet(&[
-        "design",
-        "fractional",
-        "--factors",
-        "5",
-        "--runs",
-        "8",
-        "--fold-over",
-        "--center",
-        "2",
-        "--blocks",
-        "2",
-        "--format",
-        "json",
-    ]));
+    let v = json(&fractional(
+        "--factors 5 --runs 8 --fold-over --center 2 --blocks 2 --format json",
+    ));
     // 2^(5-2) is resolution III; folded over, 16 runs of resolution IV, plus 2 centre runs.
     assert_eq!(v["runs"], 18);
     assert_eq!(v["resolution"], 4);
     assert_eq!(v["block"].as_array().unwrap().len(), 18);
     let m = v["matrix"].as_array().unwrap();
     assert!(m[17].as_array().unwrap().iter().all(|x| x == 0));
-    let o = ricochet(&[
-        "design",
-        "fractional",
-        "--factors",
-        "5",
-        "--runs",
-        "8",
-        "--format",
-        "csv",
-    ]);
+    let o = fractional("--factors 5 --runs 8 --format csv");
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
     assert_eq!(text.lines().next(), Some("A,B,C,D,E"));
     assert_eq!(text.lines().count(), 9);
@@ -506,16 +471,7 @@ fn array_engine_fixes() {
 fn properties_of_a_printed_design_with_map_and_power() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("frac.csv");
-    let o = ricochet(&[
-        "design",
-        "fractional",
-        "--factors",
-        "4",
-        "--runs",
-        "8",
-        "--format",
-        "csv",
-    ]);
+    let o = fractional("--factors 4 --runs 8 --format csv");
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::write(&csv, &o.stdout).unwrap();
     let svg = dir.path().join("map.svg");

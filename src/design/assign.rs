@@ -3,9 +3,11 @@
 //! Given factors (name and level values) and the two-factor interactions to estimate, [`plan`]
 //! tries the candidate arrays from the smallest run size up (the catalogue, the full factorial of
 //! the requested levels, L18(6^1 3^6), OA(12, 3^1 2^4), the 2-/4-level replacement arrays, Bose
-//! arrays for q = 7, 8, 9, 11, 13 and the 128-run 2-level array; see [`super::candidates`]) and
-//! picks the one with the fewest runs that is balanced for every factor (no dummy levels); only
-//! when no candidate is balanced does it take the smallest unbalanced one. [`plan_with`] also
+//! arrays for q = 7, 8, 9, 11, 13, the 128-run 2-level array, the minimum-aberration two-level
+//! fractions and D-optimal designs for the request; see [`super::candidates`]) and picks the one
+//! with the fewest runs that is balanced for every factor (no dummy levels, each level equally
+//! often) with the requested effects clear of each other; only when no candidate is does it take
+//! the smallest with clear effects, else the smallest estimable one. [`plan_with`] also
 //! lists the runners-up with their runs and D-efficiency, and takes an override
 //! ([`ArrayChoice`]: a named array, the full factorial, or automatic). Columns are assigned by a
 //! depth-first search so that, with orthonormal contrasts, every requested interaction's contrast block is

@@ -206,8 +206,8 @@ pub fn balanced_run_step(levels: &[u8]) -> usize {
         .fold(1usize, |l, &s| l / gcd(l, s as usize) * s as usize)
 }
 
-/// Most work of one exchange search `runs x candidates x terms^2` that [`d_optimal`] spends
-/// (about a second on this machine); a larger request gets no optimal candidate.
+/// Most work of one exchange pass (`runs x candidates x terms^2`) that [`d_optimal`] takes on;
+/// a larger request gets no optimal candidate.
 pub const MAX_OPTIMAL_WORK: usize = 400_000_000;
 
 /// The seed of the exchange's random starts in [`d_optimal`] (fixed: the choice of design does

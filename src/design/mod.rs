@@ -15,7 +15,8 @@
 //! - [`assign::plan`]`(&factors, &interactions) -> Result<Assignment, DesignError>`: the smallest
 //!   array that fits, the column of each factor and the error columns.
 //! - [`assign::plan_with`]: the same with an override (`--array NAME|full|auto`) and the list of
-//!   designs that fit (runs, balance, D-efficiency); [`candidates`] holds the arrays it weighs.
+//!   designs that fit (runs, balance, D-efficiency); [`candidates`] holds the arrays, fractions
+//!   and D-optimal designs it weighs.
 //! - [`runsheet::RunSheet::build`]: real values, replicates, blocks and a seeded random order.
 //! - [`fractional`]: regular 2^(k-p) fractions, minimum aberration, aliases, blocks, fold-over.
 //! - [`rsm`]: central composite and Box-Behnken designs, the second-order fit and its

@@ -194,7 +194,6 @@ impl Exclusion {
     }
 }
 
-/// The model row of one point (level indices).
 /// The main-effect columns of one point: the coded value of a continuous factor, the
 /// Helmert contrasts of a categorical one.
 fn main_columns(factors: &[OptFactor], point: &[usize]) -> Vec<Vec<f64>> {
@@ -208,6 +207,7 @@ fn main_columns(factors: &[OptFactor], point: &[usize]) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The model row of one point (level indices).
 pub fn model_row(factors: &[OptFactor], model: Model, point: &[usize]) -> Vec<f64> {
     let mains = main_columns(factors, point);
     let mut row = vec![1.0];

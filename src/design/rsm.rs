@@ -147,6 +147,18 @@ pub fn ccd(k: usize, alpha: Alpha, center: usize) -> Result<SurfaceDesign, Desig
     })
 }
 
+/// Box & Behnken (1960): the six blocks of three factors of the k = 6 design (a BIBD).
+#[rustfmt::skip]
+const BBD6_BLOCKS: [[usize; 3]; 6] = [[0, 1, 3], [1, 2, 4], [2, 3, 5], [0, 3, 4], [1, 4, 5], [0, 2, 5]];
+/// The seven blocks of three factors of the k = 7 design (the Fano plane).
+#[rustfmt::skip]
+const BBD7_BLOCKS: [[usize; 3]; 7] = [[3, 4, 5], [0, 5, 6], [1, 4, 6], [0, 1, 3], [2, 3, 6], [1, 2, 5], [0, 2, 4]];
+
+/// The blocks as vectors.
+fn triples(blocks: &[[usize; 3]]) -> Vec<Vec<usize>> {
+    blocks.iter().map(|b| b.to_vec()).collect()
+}
+
 /// The blocks of factors a Box-Behnken design runs factorials on (0-based factor indices).
 fn bbd_blocks(k: usize) -> Option<Vec<Vec<usize>>> {
     match k {
@@ -156,24 +168,9 @@ fn bbd_blocks(k: usize) -> Option<Vec<Vec<usize>>> {
                 .collect(),
         ),
         // Box & Behnken (1960), Table: k = 6 on a BIBD of six blocks of three.
-        6 => Some(vec![
-            vec![0, 1, 3],
-            vec![1, 2, 4],
-            vec![2, 3, 5],
-            vec![0, 3, 4],
-            vec![1, 4, 5],
-            vec![0, 2, 5],
-        ]),
+        6 => Some(triples(&BBD6_BLOCKS)),
         // k = 7 on the Fano plane (seven blocks of three).
-        7 => Some(vec![
-            vec![3, 4, 5],
-            vec![0, 5, 6],
-            vec![1, 4, 6],
-            vec![0, 1, 3],
-            vec![2, 3, 6],
-            vec![1, 2, 5],
-            vec![0, 2, 4],
-        ]),
+        7 => Some(triples(&BBD7_BLOCKS)),
         _ => None,
     }
 }

@@ -103,12 +103,6 @@ fn text(s: impl Into<String>) -> ReportCell {
     ReportCell::Text(s.into())
 }
 
-fn opt(v: Option<f64>) -> ReportCell {
-    v.filter(|x| x.is_finite())
-        .map(ReportCell::Num)
-        .unwrap_or(ReportCell::Empty)
-}
-
 /// The section's tables: the design and model, the aliases, the coefficients, the natural
 /// equation and the stationary point.
 pub fn tables(s: &DesignModelSection) -> Vec<ReportTable> {
@@ -163,29 +157,12 @@ pub fn tables(s: &DesignModelSection) -> Vec<ReportTable> {
                 .collect(),
         });
     }
-    t.push(ReportTable {
-        id: "coefficients".into(),
-        title: "Coefficients of the fitted model, coded units".into(),
-        header: ["term", "estimate", "std error", "t", "p"]
-            .map(String::from)
-            .to_vec(),
-        rows: s
-            .coefficients
-            .iter()
-            .map(|c| {
-                vec![
-                    text(&c.term),
-                    ReportCell::Num(c.estimate),
-                    opt(Some(c.std_error)),
-                    opt(Some(c.t)),
-                    Some(c.p)
-                        .filter(|p| p.is_finite())
-                        .map(ReportCell::P)
-                        .unwrap_or(ReportCell::Empty),
-                ]
-            })
-            .collect(),
-    });
+    t.push(super::tables::coefficient_table(
+        "coefficients",
+        "Coefficients of the fitted model, coded units".into(),
+        &s.coefficients,
+        true,
+    ));
     if !s.natural_coefficients.is_empty() {
         t.push(ReportTable {
             id: "natural_coefficients".into(),

@@ -338,28 +338,55 @@ fn design_table(r: &Report) -> ReportTable {
     }
 }
 
-/// The regression's coefficients and, when asked for, its predictions.
-fn regression_tables(g: &super::RegressionSection) -> Vec<ReportTable> {
-    let mut t = vec![ReportTable {
-        id: "regression".into(),
-        title: format!("Regression: {}", g.equation),
+/// A coefficient table (term, estimate, std error, t, p); with `blank_non_finite` a
+/// non-finite std error, t or p is an empty cell (a saturated fit has none).
+pub(super) fn coefficient_table(
+    id: &str,
+    title: String,
+    coefficients: &[super::CoefficientRow],
+    blank_non_finite: bool,
+) -> ReportTable {
+    let num = |v: f64| {
+        if blank_non_finite {
+            opt(Some(v))
+        } else {
+            ReportCell::Num(v)
+        }
+    };
+    ReportTable {
+        id: id.into(),
+        title,
         header: ["term", "estimate", "std error", "t", "p"]
             .map(String::from)
             .to_vec(),
-        rows: g
-            .coefficients
+        rows: coefficients
             .iter()
             .map(|c| {
+                let p = if blank_non_finite && !c.p.is_finite() {
+                    ReportCell::Empty
+                } else {
+                    ReportCell::P(c.p)
+                };
                 vec![
                     text(&c.term),
                     ReportCell::Num(c.estimate),
-                    ReportCell::Num(c.std_error),
-                    ReportCell::Num(c.t),
-                    ReportCell::P(c.p),
+                    num(c.std_error),
+                    num(c.t),
+                    p,
                 ]
             })
             .collect(),
-    }];
+    }
+}
+
+/// The regression's coefficients and, when asked for, its predictions.
+fn regression_tables(g: &super::RegressionSection) -> Vec<ReportTable> {
+    let mut t = vec![coefficient_table(
+        "regression",
+        format!("Regression: {}", g.equation),
+        &g.coefficients,
+        false,
+    )];
     if !g.predictions.is_empty() {
         let pct = format!("{:.0}%", 100.0 * g.level);
         t.push(ReportTable {

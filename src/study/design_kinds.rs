@@ -182,6 +182,12 @@ fn engine_error<'a>(
     move |e| key_error(study, &key, e.to_string())
 }
 
+/// The error for a factor's levels that the design kind cannot take (`factor.levels` of the
+/// named factor), with the message `why`.
+fn levels_error(study: &Study, f: &ResolvedFactor, why: String) -> StudyError {
+    study.invalid("factor.levels", &format!("\"{}\"", f.name), why)
+}
+
 /// The numeric values of a factor's levels, or an error naming the factor and the kind.
 fn numeric_levels(study: &Study, f: &ResolvedFactor, what: &str) -> Result<Vec<f64>, StudyError> {
     f.levels
@@ -189,9 +195,9 @@ fn numeric_levels(study: &Study, f: &ResolvedFactor, what: &str) -> Result<Vec<f
         .map(|l| l.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
         .collect::<Option<Vec<f64>>>()
         .ok_or_else(|| {
-            study.invalid(
-                "factor.levels",
-                &format!("\"{}\"", f.name),
+            levels_error(
+                study,
+                f,
                 format!(
                     "factor '{}': {what} needs numeric levels, got {}",
                     f.name,
@@ -225,10 +231,7 @@ impl NumericFactor {
     ) -> Result<Self, StudyError> {
         let v = numeric_levels(study, f, what)?;
         if v.len() != 2 || v[0] == v[1] {
-            return Err(study.invalid(
-                "factor.levels",
-                &format!("\"{}\"", f.name),
-                format!(
+            return Err(levels_error(study, f, format!(
                     "factor '{}': {what} needs two levels, the low and the high (coded -1 and +1), got {}",
                     f.name,
                     f.levels.len()
@@ -319,10 +322,7 @@ fn from_coded(
                     .iter()
                     .find(|l| l.parse::<f64>().map_or(true, |v| v <= 0.0))
                 {
-                    return Err(study.invalid(
-                        "factor.levels",
-                        &format!("\"{}\"", fac.name),
-                        format!("factor '{}': the design puts it at {bad}, which the model cannot take (not a positive number); narrow the levels or lower alpha", fac.name),
+                    return Err(levels_error(study, fac, format!("factor '{}': the design puts it at {bad}, which the model cannot take (not a positive number); narrow the levels or lower alpha", fac.name),
                     ));
                 }
             }
@@ -432,9 +432,9 @@ fn fraction(
     let mut numeric = Vec::new();
     for fac in factors {
         if fac.levels.len() != 2 {
-            return Err(study.invalid(
-                "factor.levels",
-                &format!("\"{}\"", fac.name),
+            return Err(levels_error(
+                study,
+                fac,
                 format!(
                     "factor '{}': a two-level fraction needs two levels, got {}",
                     fac.name,
@@ -943,7 +943,7 @@ fn screening(
                 three.push(Some(f.levels.clone()));
             }
             _ => {
-                return Err(study.invalid("factor.levels", &format!("\"{}\"", f.name), format!("factor '{}': a definitive screening design needs two levels (low, high) or three ascending (low, middle, high), got {}", f.name, f.levels.join(", "))));
+                return Err(levels_error(study, f, format!("factor '{}': a definitive screening design needs two levels (low, high) or three ascending (low, middle, high), got {}", f.name, f.levels.join(", "))));
             }
         }
     }
