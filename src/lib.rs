@@ -13,7 +13,8 @@
 //!
 //! Beside the stages: [`table`] reads CSV and Parquet with line numbers, [`mod@format`] holds the
 //! output primitives (CSV quoting, escaping, numbers for reading), [`io`] writes files atomically,
-//! [`error`] tells input errors from internal failures by type, [`progress`] draws progress bars.
+//! [`error`] tells input errors from internal failures by type, [`progress`] draws progress bars,
+//! [`mod@sum`] holds the compensated sum every stage adds with.
 //!
 //! A stage knows the stages before it, never those after it.
 //!
@@ -38,5 +39,6 @@ pub mod progress;
 pub mod report;
 pub mod stats;
 pub mod study;
+pub mod sum;
 pub mod sweep;
 pub mod table;

@@ -9,7 +9,7 @@
 //! JSON: `{"by": [...], "groups": [{<by columns>, "n", "mean_velocity_m_s", "sd_velocity_m_s",
 //! "cv_pct", "mean_impact_velocity_m_s"}], "charge_regression": {...} | null,
 //! "rejected": [...]}`. The regression is the statistics engine's polynomial fit of each good
-//! shot's velocity on `charge_g`; it is left out (with a note) when the log has no charge column
+//! shot's velocity on `charge_g` (streamed: two passes, memory that does not grow with the log); it is left out (with a note) when the log has no charge column
 //! or the fit is not possible.
 
 use super::grid::{number_cell, print_rows};
@@ -17,7 +17,8 @@ use super::velocity::{open_and_screen, reject_json, JsonArray, LogArgs, Out};
 use super::{CliError, CmdResult, Format};
 use crate::data::stream::for_each_good;
 use crate::data::summary::{KeyValue, SummaryColumns};
-use crate::stats::charge::{charge_regression_xy, ChargeRegression, InverseCharge};
+use crate::stats::charge::{charge_regression_from_fit, ChargeRegression, InverseCharge};
+use crate::stats::regress::PolynomialStream;
 use clap::Args;
 use serde_json::{json, Map, Value};
 
@@ -82,25 +83,27 @@ pub fn run(args: SummaryArgs) -> CmdResult {
     // regression, then the deviations from the group means.
     let mut columns = SummaryColumns::new(first, &by).map_err(super::velocity::data_err)?;
     let has_charge = first.number_column("charge_g").is_some();
-    let (mut charge_g, mut velocity_m_s) = (Vec::new(), Vec::new());
+    let mut charge_fit = PolynomialStream::new(args.degree);
     for_each_good(&sc.reader, &sc.options, &sc.screened, &mut |log, s| {
         columns.push(log, s);
         if let Some(c) = log.number("charge_g", s.row) {
-            charge_g.push(c);
-            velocity_m_s.push(s.velocity_m_s);
+            charge_fit.push(c, s.velocity_m_s);
         }
         Ok::<(), CliError>(())
     })?;
     let mut deviations = columns.deviations();
+    let mut charge_fit = charge_fit.second_pass();
     for_each_good(&sc.reader, &sc.options, &sc.screened, &mut |log, s| {
         deviations.push(log, s);
+        if let Some(c) = log.number("charge_g", s.row) {
+            charge_fit.push(c, s.velocity_m_s);
+        }
         Ok::<(), CliError>(())
     })?;
     let groups = deviations.finish();
     let regression = has_charge.then(|| {
-        charge_regression_xy(
-            &charge_g,
-            &velocity_m_s,
+        charge_regression_from_fit(
+            charge_fit.fit(),
             args.degree,
             args.level,
             &args.target_velocity_m_s,

@@ -7,6 +7,7 @@
 use super::process::GoodShot;
 use super::schema::ShotLog;
 use super::DataError;
+use crate::sum::NeumaierSum as Sum;
 use serde::Serialize;
 
 /// The value of a grouping column in one group.
@@ -54,30 +55,6 @@ pub fn summarise(
         deviations.push(log, s);
     }
     Ok(deviations.finish())
-}
-
-/// Neumaier's compensated sum (the statistics stage has the shared one; the data stage comes
-/// before it and does not reach into it for one running sum).
-#[derive(Debug, Clone, Copy, Default)]
-struct Sum {
-    sum: f64,
-    comp: f64,
-}
-
-impl Sum {
-    fn add(&mut self, x: f64) {
-        let t = self.sum + x;
-        if self.sum.abs() >= x.abs() {
-            self.comp += (self.sum - t) + x;
-        } else {
-            self.comp += (x - t) + self.sum;
-        }
-        self.sum = t;
-    }
-
-    fn total(&self) -> f64 {
-        self.sum + self.comp
-    }
 }
 
 /// The value of one `by` column on one row, as a hashable, ordered key.

@@ -3,7 +3,8 @@
 //! `ricochet summary` reports it. This module owns choosing the shots and shaping the answer;
 //! the fit and its intervals are [`super::regress`]'s.
 
-use super::regress::{self, Coefficient};
+use super::regress::{Coefficient, Fit, PolynomialStream};
+use super::StatsError;
 use crate::data::process::Processed;
 use crate::data::schema::ShotLog;
 use serde::Serialize;
@@ -81,30 +82,34 @@ pub fn charge_regression(
     target_velocities_m_s: &[f64],
 ) -> Option<ChargeRegression> {
     log.number_column("charge_g")?;
-    let (x, y): (Vec<f64>, Vec<f64>) = processed
-        .shots
-        .iter()
-        .filter_map(|s| log.number("charge_g", s.row).map(|c| (c, s.velocity_m_s)))
-        .unzip();
-    Some(charge_regression_xy(
-        &x,
-        &y,
+    let pairs = || {
+        processed
+            .shots
+            .iter()
+            .filter_map(|s| log.number("charge_g", s.row).map(|c| (c, s.velocity_m_s)))
+    };
+    let mut first = PolynomialStream::new(degree);
+    pairs().for_each(|(c, v)| first.push(c, v));
+    let mut second = first.second_pass();
+    pairs().for_each(|(c, v)| second.push(c, v));
+    Some(charge_regression_from_fit(
+        second.fit(),
         degree,
         level,
         target_velocities_m_s,
     ))
 }
 
-/// Fits velocity `y` on charge `x` (the good shots that have a charge, in file order), as
-/// [`charge_regression`] does, for a caller that gathered them itself (a streamed log).
-pub fn charge_regression_xy(
-    x: &[f64],
-    y: &[f64],
+/// Shapes the fit of velocity on charge (the good shots that have a charge: a
+/// [`PolynomialStream`] fed twice, in memory that does not grow with the log) into the answer,
+/// with the inverse predictions; a failed fit becomes a note.
+pub fn charge_regression_from_fit(
+    fit: Result<Fit, StatsError>,
     degree: usize,
     level: f64,
     target_velocities_m_s: &[f64],
 ) -> ChargeRegression {
-    let fit = match regress::polynomial(x, y, degree, true) {
+    let fit = match fit {
         Ok(f) => f,
         Err(e) => {
             return ChargeRegression::Note {

@@ -392,20 +392,33 @@ pub fn decimal_column(table: &Table, name: &str) -> Result<Vec<Decimal>, Factori
 fn read_response(table: &Table, name: &str, offset: &Offset) -> Result<Vec<f64>, FactorialError> {
     let mut y = Vec::with_capacity(table.height());
     for_each_cell(table, name, |row, v| {
-        let d = parse_number(table, row, name, v)?;
-        let c = offset.centre_fixed(d);
-        if !c.is_finite() {
-            return Err(FactorialError::SpreadOverflow {
-                path: table.path().to_path_buf(),
-                line: table.line(row),
-                column: name.to_string(),
-                value: v.unwrap_or("").trim().to_string(),
-            });
-        }
-        y.push(c);
+        y.push(centred_cell(table, row, name, v, offset)?);
         Ok(())
     })?;
     Ok(y)
+}
+
+/// One response cell (`v`, row `row` of column `name`) parsed exactly and centred on
+/// `offset`'s reference; a value whose centred form is not finite is an error naming line and
+/// column (the whole-file and the streamed readers both read responses through it).
+fn centred_cell(
+    table: &Table,
+    row: usize,
+    name: &str,
+    v: Option<&str>,
+    offset: &Offset,
+) -> Result<f64, FactorialError> {
+    let d = parse_number(table, row, name, v)?;
+    let c = offset.centre_fixed(d);
+    if !c.is_finite() {
+        return Err(FactorialError::SpreadOverflow {
+            path: table.path().to_path_buf(),
+            line: table.line(row),
+            column: name.to_string(),
+            value: v.unwrap_or("").trim().to_string(),
+        });
+    }
+    Ok(c)
 }
 
 /// Reads one factor column (labels must be non-empty) and its notes.

@@ -14,6 +14,9 @@ use super::qr::{self, LeastSquares};
 use super::{f_p_value, t_p_value, t_quantile, StatsError};
 use serde::Serialize;
 
+mod stream;
+pub use stream::PolynomialStream;
+
 /// One fitted coefficient.
 #[derive(Debug, Clone, Serialize)]
 pub struct Coefficient {
@@ -221,6 +224,60 @@ pub fn fit_weighted(
         None => y,
     };
     let ls = qr::solve(&columns, y, &names)?;
+    let sst = total_ss(y, sqrt_w.as_deref(), intercept);
+    let residuals = match &sqrt_w {
+        Some(sw) => ls
+            .residuals
+            .iter()
+            .zip(sw)
+            .map(|(r, s)| (*r / *s).to_f64())
+            .collect(),
+        None => ls.residuals.iter().map(|r| r.to_f64()).collect(),
+    };
+    let leverages = (0..n)
+        .map(|i| {
+            let row: Vec<Dd> = columns.iter().map(|c| c[i]).collect();
+            qr::dot(&ls.solve_rt(&row), &ls.solve_rt(&row)).to_f64()
+        })
+        .collect();
+    let mut fit = assemble(Solved {
+        names: &names,
+        basis,
+        intercept,
+        ls,
+        n,
+        sst,
+        x_range,
+    });
+    fit.residuals = residuals;
+    fit.leverages = leverages;
+    Ok(fit)
+}
+
+/// A least-squares solve and what the fit around it needs: the terms, the basis, the number
+/// of observations and the total sum of squares (about the mean with an intercept).
+struct Solved<'a> {
+    names: &'a [String],
+    basis: Basis,
+    intercept: bool,
+    ls: LeastSquares,
+    n: usize,
+    sst: Dd,
+    x_range: Option<(f64, f64)>,
+}
+
+/// The fit from a solve: coefficients in the original parameterisation with their standard
+/// errors, t and p, R^2 and F; residuals and leverages are left empty for the caller.
+fn assemble(solved: Solved<'_>) -> Fit {
+    let Solved {
+        names,
+        basis,
+        intercept,
+        ls,
+        n,
+        sst,
+        x_range,
+    } = solved;
     let p = ls.p;
     // T maps the fitted (centred, scaled) coefficients to the original ones: beta = T g.
     let t = transform(&basis, intercept, p);
@@ -248,7 +305,6 @@ pub fn fit_weighted(
         }
         se.push(sigma_dd * ss.sqrt());
     }
-    let sst = total_ss(y, sqrt_w.as_deref(), intercept);
     let ssr = sst - sse;
     let r2 = (ssr / sst).to_f64();
     let model_df = p - usize::from(intercept);
@@ -279,13 +335,7 @@ pub fn fit_weighted(
             }
         })
         .collect();
-    let leverages = (0..n)
-        .map(|i| {
-            let row: Vec<Dd> = columns.iter().map(|c| c[i]).collect();
-            qr::dot(&ls.solve_rt(&row), &ls.solve_rt(&row)).to_f64()
-        })
-        .collect();
-    Ok(Fit {
+    Fit {
         coefficients,
         n,
         df_residual: df,
@@ -297,23 +347,15 @@ pub fn fit_weighted(
         ss_regression: ssr.to_f64(),
         ss_residual: sse.to_f64(),
         intercept,
-        residuals: match &sqrt_w {
-            Some(sw) => ls
-                .residuals
-                .iter()
-                .zip(sw)
-                .map(|(r, s)| (*r / *s).to_f64())
-                .collect(),
-            None => ls.residuals.iter().map(|r| r.to_f64()).collect(),
-        },
-        leverages,
+        residuals: Vec::new(),
+        leverages: Vec::new(),
         estimates_dd: beta,
         std_errors_dd: se,
         basis,
         sigma: sigma_dd.to_f64(),
         ls,
         x_range,
-    })
+    }
 }
 
 /// Every weight positive and finite, one per observation.
@@ -364,14 +406,7 @@ fn build(design: &Design, n: usize, intercept: bool) -> Result<Built, StatsError
     }
     match design {
         Design::Polynomial { name, x, degree } => {
-            if *degree == 0 {
-                return Err(StatsError::invalid("polynomial degree must be at least 1"));
-            }
-            if *degree > MAX_POLYNOMIAL_DEGREE {
-                return Err(StatsError::invalid(format!(
-                    "polynomial degree {degree}: expected at most {MAX_POLYNOMIAL_DEGREE}"
-                )));
-            }
+            check_degree(*degree)?;
             if x.len() != n {
                 return Err(StatsError::invalid(format!(
                     "{} x values but {} y values",
@@ -450,6 +485,19 @@ fn build(design: &Design, n: usize, intercept: bool) -> Result<Built, StatsError
             Ok((names, columns, Basis::Linear { centres, scales }, range))
         }
     }
+}
+
+/// A polynomial degree from 1 to [`MAX_POLYNOMIAL_DEGREE`].
+fn check_degree(degree: usize) -> Result<(), StatsError> {
+    if degree == 0 {
+        return Err(StatsError::invalid("polynomial degree must be at least 1"));
+    }
+    if degree > MAX_POLYNOMIAL_DEGREE {
+        return Err(StatsError::invalid(format!(
+            "polynomial degree {degree}: expected at most {MAX_POLYNOMIAL_DEGREE}"
+        )));
+    }
+    Ok(())
 }
 
 fn binomial(n: usize, k: usize) -> f64 {

@@ -1,37 +1,7 @@
 //! Compensated summation (Neumaier's variant of Kahan) and two-pass mean and sum of squared
 //! deviations, used by every statistic that adds many numbers.
 
-/// Neumaier's compensated running sum: error independent of the number of terms to first order.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NeumaierSum {
-    sum: f64,
-    comp: f64,
-}
-
-impl NeumaierSum {
-    /// An empty sum.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Adds one term.
-    #[inline]
-    pub fn add(&mut self, x: f64) {
-        let t = self.sum + x;
-        if self.sum.abs() >= x.abs() {
-            self.comp += (self.sum - t) + x;
-        } else {
-            self.comp += (x - t) + self.sum;
-        }
-        self.sum = t;
-    }
-
-    /// The compensated total.
-    #[inline]
-    pub fn total(&self) -> f64 {
-        self.sum + self.comp
-    }
-}
+pub use crate::sum::NeumaierSum;
 
 /// Compensated sum of a slice.
 pub fn sum(xs: &[f64]) -> f64 {

@@ -19,7 +19,7 @@
 //! diagnostics need every observation and use the whole-file reader instead.
 
 use super::FactorialRequest;
-use super::{check_request, finite, for_each_cell, parse_number, FactorialError};
+use super::{centred_cell, check_request, finite, for_each_cell, parse_number, FactorialError};
 use crate::stats::anova::{CellDeviations, CellSums, Cells};
 use crate::stats::decimal::{Decimal, Offset};
 use crate::stats::factor::FactorColumn;
@@ -334,16 +334,7 @@ impl Coder<'_> {
             })?;
         }
         for_each_cell(t, response, |row, v| {
-            let d = parse_number(t, row, response, v)?;
-            let y = offset.centre_fixed(d);
-            if !y.is_finite() {
-                return Err(FactorialError::SpreadOverflow {
-                    path: t.path().to_path_buf(),
-                    line: t.line(row),
-                    column: response.to_string(),
-                    value: v.unwrap_or("").trim().to_string(),
-                });
-            }
+            let y = centred_cell(t, row, response, v, offset)?;
             f(&codes[row * k..(row + 1) * k], y);
             Ok(())
         })
