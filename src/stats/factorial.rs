@@ -175,6 +175,16 @@ pub struct FactorialRequest {
     pub levels: Vec<(String, Vec<String>)>,
 }
 
+impl FactorialRequest {
+    /// Whether column `name` is one the request reads (a response or a factor).
+    fn reads(&self, name: &str) -> bool {
+        self.responses
+            .iter()
+            .chain(&self.factors)
+            .any(|c| c == name)
+    }
+}
+
 /// Factors and centred responses read from a file.
 #[derive(Debug, Clone)]
 pub struct Factorial {
@@ -221,13 +231,7 @@ pub fn parse_level_specs(specs: &[String]) -> Result<Vec<(String, Vec<String>)>,
 pub fn read(path: &Path, request: &FactorialRequest) -> Result<(Table, Factorial), FactorialError> {
     let started = std::time::Instant::now();
     // Only the request's columns are built (every record is still checked for its shape).
-    let keep = |h: &str| {
-        request
-            .responses
-            .iter()
-            .chain(&request.factors)
-            .any(|c| c == h)
-    };
+    let keep = |h: &str| request.reads(h);
     let table = read_table_columns(path, CsvOptions { all_text: true }, &keep)?;
     let read_s = started.elapsed().as_secs_f64();
     let mut data = from_table(&table, request)?;

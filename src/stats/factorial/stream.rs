@@ -87,13 +87,7 @@ pub fn read_cells(
         return Err(FactorialError::NoResponse);
     }
     let table = ChunkedTable::open(path)?;
-    let keep = |h: &str| {
-        request
-            .responses
-            .iter()
-            .chain(&request.factors)
-            .any(|c| c == h)
-    };
+    let keep = |h: &str| request.reads(h);
     let walk = |f: &mut dyn FnMut(&Table) -> Result<(), FactorialError>| {
         table.for_each(chunk_rows, &keep, &|_| false, &mut |t: Table| {
             f(&t)?;
