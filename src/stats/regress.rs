@@ -15,7 +15,7 @@ use super::{f_p_value, t_p_value, t_quantile, StatsError};
 use serde::Serialize;
 
 mod stream;
-pub use stream::PolynomialStream;
+pub use stream::{PolynomialSecondPass, PolynomialStream, MAX_GROUPS};
 
 /// One fitted coefficient.
 #[derive(Debug, Clone, Serialize)]
