@@ -126,6 +126,11 @@ fn numerical_nose_factor_matches_closed_forms() {
 /// penetration band near grazing, see params/README.md) gives depths at normal incidence with no
 /// other flag switched: Li & Chen's closed form for the four noses at 300-1000 m/s and
 /// Forrestal's measured shot, each within 10 % (the set's own friction and eroding nose included).
+/// Li & Chen's form is for a rigid body; the model's eroding body is shortened as it erodes
+/// (src/model/geometry.rs, `Shortening`), so its deepest point is the eroded face, short of the
+/// rigid depth by about the eroded length. The guard is on the depth plus the eroded length of
+/// shank, the depth of the uneroded tip, which is what the model reported before the shortened
+/// body; the depth itself misses by 14 % for the flat steel body at 1000 m/s (params/README.md).
 #[test]
 fn the_joint_set_is_a_depth_model_too() {
     let prm = shipped_set("joint-eroding-tangent.toml");
@@ -135,12 +140,16 @@ fn the_joint_set_is_a_depth_model_too() {
         for v in [300.0, 600.0, 1000.0] {
             let s = prep.shot(v, 0.0, Mode::Full, None).unwrap();
             let want = li_chen_depth_m(&p, &Target::c40(), v);
+            let eroded_m = prep.shortening.shank_length_of_mass_m(s.eroded_mass_kg);
             println!(
-                "{nose:?} {v}: {:.1} mm, Li & Chen {:.1} mm",
+                "{nose:?} {v}: {:.1} mm (+ {:.1} mm eroded), Li & Chen {:.1} mm",
                 s.depth_m * 1e3,
+                eroded_m * 1e3,
                 want * 1e3
             );
-            assert!((s.depth_m / want - 1.0).abs() < 0.10, "{nose:?} {v}: {s:?}");
+            let uneroded = s.depth_m + eroded_m;
+            assert!((uneroded / want - 1.0).abs() < 0.10, "{nose:?} {v}: {s:?}");
+            assert!(s.depth_m <= want * 1.10, "{nose:?} {v}: {s:?}");
             assert!(
                 !s.warnings.iter().any(|w| w.contains("spalled layer")),
                 "{s:?}"

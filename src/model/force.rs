@@ -317,14 +317,28 @@ impl ForceLaw {
     /// Returns [Fx, Fy, Mz, dm/dt] (N, N, N m, kg/s; dm/dt <= 0 is the eroded mass rate, 0 for a
     /// rigid body). `s` holds at least x, y, vx, vy, phi, omega (a 7-component state also works).
     pub fn eval(&self, surf: &Surface, s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
+        self.eval_cut(surf, s, tunnel, 0.0)
+    }
+
+    /// [`ForceLaw::eval`] on the body shortened by `cut_m` of shank (an eroded body; see
+    /// [`Surface::ring_cut`]): every ring moved aft by `cut_m`, the shank cut at the tail. The
+    /// force and moment are still about the state's reference point (the original centre of
+    /// mass). `cut_m` = 0 is [`ForceLaw::eval`].
+    pub fn eval_cut(
+        &self,
+        surf: &Surface,
+        s: &[f64],
+        tunnel: Option<&Tunnel>,
+        cut_m: f64,
+    ) -> [f64; 4] {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has just been found to support AVX2.
-                return unsafe { self.eval_avx2(surf, s, tunnel) };
+                return unsafe { self.eval_avx2(surf, s, tunnel, cut_m) };
             }
         }
-        self.eval_generic(surf, s, tunnel)
+        self.eval_generic(surf, s, tunnel, cut_m)
     }
 
     /// [`ForceLaw::eval`] compiled for AVX2 (4 lanes a vector instead of SSE2's 2). The same
@@ -332,13 +346,25 @@ impl ForceLaw {
     /// the same bits as on any other CPU. (AVX-512 was measured slower here.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx")]
-    unsafe fn eval_avx2(&self, surf: &Surface, s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
-        self.eval_generic(surf, s, tunnel)
+    unsafe fn eval_avx2(
+        &self,
+        surf: &Surface,
+        s: &[f64],
+        tunnel: Option<&Tunnel>,
+        cut_m: f64,
+    ) -> [f64; 4] {
+        self.eval_generic(surf, s, tunnel, cut_m)
     }
 
     /// [`ForceLaw::eval`] for any CPU (inlined into the AVX2 version).
     #[inline(always)]
-    fn eval_generic(&self, surf: &Surface, s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
+    fn eval_generic(
+        &self,
+        surf: &Surface,
+        s: &[f64],
+        tunnel: Option<&Tunnel>,
+        cut_m: f64,
+    ) -> [f64; 4] {
         let (y, vx, vy, phi, om) = (s[1], s[2], s[3], s[4], s[5]);
         let head = tunnel.map(|t| t.head(s));
         let (sn, c) = phi.sin_cos();
@@ -347,7 +373,10 @@ impl ForceLaw {
         let inv_veps = 1.0 / self.v_eps;
         let veps2 = self.v_eps * self.v_eps;
         for ring in &surf.rings {
-            let yc = y + ring.xa * sn;
+            let Some((xa, area_factor)) = surf.ring_cut(ring, cut_m) else {
+                continue;
+            };
+            let yc = y + xa * sn;
             let half = ring.r * ac;
             if yc - half >= 0.0 || yc + half <= -self.thickness {
                 continue;
@@ -355,7 +384,7 @@ impl ForceLaw {
             if let (Some(t), Some(h)) = (tunnel, head) {
                 if !ring.nose {
                     [fx, fy, mz, dm] =
-                        self.element_ring(surf, ring, s, Some((t, &h)), [fx, fy, mz, dm]);
+                        self.element_ring(surf, ring, s, Some((t, &h)), cut_m, [fx, fy, mz, dm]);
                     continue;
                 }
             }
@@ -366,12 +395,12 @@ impl ForceLaw {
                 om,
                 sn,
                 c,
-                xa_sn: ring.xa * sn,
-                xa_c: ring.xa * c,
+                xa_sn: xa * sn,
+                xa_c: xa * c,
                 na_c: ring.na * c,
                 na_sn: ring.na * sn,
                 static_pa: self.sfc * ring.static_factor,
-                area: ring.area,
+                area: ring.area * area_factor,
                 inv_veps,
                 veps2,
             };
@@ -572,22 +601,28 @@ impl ForceLaw {
     /// One ring element by element; with a tube (a shank ring under tunnel contact) an element
     /// bears by how far it lies outside the tunnel, through the segment of the shoulder path
     /// nearest to the ring's axis point, found on the first element that needs it. Adds the
-    /// contributions to `acc` in element order.
+    /// contributions to `acc` in element order. `cut_m` shortens the body as in
+    /// [`ForceLaw::eval_cut`].
     fn element_ring(
         &self,
         surf: &Surface,
         ring: &Ring,
         s: &[f64],
         tube: Option<(&Tunnel, &Head)>,
+        cut_m: f64,
         mut acc: [f64; 4],
     ) -> [f64; 4] {
+        let Some((ring_xa, area_factor)) = surf.ring_cut(ring, cut_m) else {
+            return acc;
+        };
         let (x, y, vx, vy, phi, om) = (s[0], s[1], s[2], s[3], s[4], s[5]);
         let (sn, c) = phi.sin_cos();
         let inv_veps = 1.0 / self.v_eps;
         let veps2 = self.v_eps * self.v_eps;
         let mut seg: Option<usize> = None;
         for i in ring.start..ring.end {
-            let xa = surf.xa[i];
+            // Every element of a ring lies at the ring's axial position.
+            let xa = ring_xa;
             let xt = surf.xt[i];
             let ry = xa * sn + xt * c;
             let yi = y + ry;
@@ -619,8 +654,8 @@ impl ForceLaw {
             }
             if let Some((t, h)) = tube {
                 let k = *seg.get_or_insert_with(|| {
-                    let behind = t.shoulder_xa_m() - ring.xa;
-                    t.nearest_segment(h, h.arc_m - behind, x + ring.xa * c, y + ring.xa * sn)
+                    let behind = t.shoulder_xa_m() - ring_xa;
+                    t.nearest_segment(h, h.arc_m - behind, x + ring_xa * c, y + ring_xa * sn)
                 });
                 let zo = surf.xz[i];
                 g *= t.contact_factor(t.outside_m(h, k, x + rx, yi, zo));
@@ -632,7 +667,8 @@ impl ForceLaw {
             let dynm = self.dynamic_pa(vn) * g_d;
             let kin = self.inertial_coefficient() * g_d;
             let (sigma, we) = self.contact(g * (stat + dynm), g * stat, g * kin, vn);
-            let w = sigma * surf.area[i];
+            let area = surf.area[i] * area_factor;
+            let w = sigma * area;
             let mut ex = -w * nx;
             let mut ey = -w * ny;
             if self.mu > 0.0 {
@@ -646,7 +682,7 @@ impl ForceLaw {
             acc[0] += ex;
             acc[1] += ey;
             acc[2] += rx * ey - ry * ex;
-            acc[3] += -self.rho_p * we * surf.area[i];
+            acc[3] += -self.rho_p * we * area;
         }
         acc
     }
@@ -656,14 +692,23 @@ impl ForceLaw {
 impl ForceLaw {
     /// The force law element by element, as first written: the reference that
     /// [`ForceLaw::eval`] must match to the last bit.
-    fn eval_reference(&self, surf: &Surface, s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
+    fn eval_reference(
+        &self,
+        surf: &Surface,
+        s: &[f64],
+        tunnel: Option<&Tunnel>,
+        cut_m: f64,
+    ) -> [f64; 4] {
         let (y, phi) = (s[1], s[4]);
         let head = tunnel.map(|t| t.head(s));
         let (sn, c) = phi.sin_cos();
         let ac = c.abs();
         let mut acc = [0.0; 4];
         for ring in &surf.rings {
-            let yc = y + ring.xa * sn;
+            let Some((xa, _)) = surf.ring_cut(ring, cut_m) else {
+                continue;
+            };
+            let yc = y + xa * sn;
             let half = ring.r * ac;
             if yc - half >= 0.0 || yc + half <= -self.thickness {
                 continue;
@@ -672,7 +717,7 @@ impl ForceLaw {
                 (Some(t), Some(h)) if !ring.nose => Some((t, h)),
                 _ => None,
             };
-            acc = self.element_ring(surf, ring, s, tube, acc);
+            acc = self.element_ring(surf, ring, s, tube, cut_m, acc);
         }
         acc
     }
@@ -980,7 +1025,9 @@ mod tests {
                 ),
             ] {
                 for deformation in [Deformation::Rigid, Deformation::Eroding] {
-                    if deformation == Deformation::Eroding && law != StressLaw::Forrestal {
+                    if deformation == Deformation::Eroding
+                        && (law != StressLaw::Forrestal || contact == ShankContact::Tunnel)
+                    {
                         continue;
                     }
                     let prm = ModelParams {
@@ -1022,12 +1069,26 @@ mod tests {
                             } else {
                                 None
                             };
-                            let fast = law.eval(&prep.surface, &s, t);
-                            let slow = law.eval_reference(&prep.surface, &s, t);
-                            let bits = |f: [f64; 4]| f.map(f64::to_bits);
-                            assert_eq!(bits(fast), bits(slow), "{nose} {free_surface:?} {s:?}");
-                            assert_eq!(bits(law.eval_generic(&prep.surface, &s, t)), bits(slow));
-                            cases += 1;
+                            // An eroding body also shortened by 1.3 calibres (a ring cut
+                            // across the tail).
+                            let cuts: &[f64] = if deformation == Deformation::Eroding {
+                                &[0.0, 0.013]
+                            } else {
+                                &[0.0]
+                            };
+                            for &cut in cuts {
+                                let fast = law.eval_cut(&prep.surface, &s, t, cut);
+                                let slow = law.eval_reference(&prep.surface, &s, t, cut);
+                                let bits = |f: [f64; 4]| f.map(f64::to_bits);
+                                assert_eq!(
+                                    bits(fast),
+                                    bits(slow),
+                                    "{nose} {free_surface:?} {s:?} {cut}"
+                                );
+                                let generic = law.eval_generic(&prep.surface, &s, t, cut);
+                                assert_eq!(bits(generic), bits(slow));
+                                cases += 1;
+                            }
                         }
                     }
                 }

@@ -234,11 +234,11 @@ pub struct Projectile {
     pub transverse_inertia_kg_m2: f64,
 }
 
-/// Volume integrals of a body of revolution: (V, int s dV, int s^2 dV, int r^2 dV).
-fn volume_moments(nose: &Nose, a: f64, length_m: f64) -> [f64; 4] {
+/// Volume integrals of a nose of revolution about its tip: (V, int s dV, int s^2 dV,
+/// int r^2 dV), s the distance behind the tip, r the radius (composite Simpson on the profile).
+fn nose_moments(nose: &Nose, a: f64) -> [f64; 4] {
     let h = nose.length_calibres() * 2.0 * a;
     let mut acc = [0.0; 4];
-    // Composite Simpson on the nose (smooth profile) and the exact cylinder on the shank.
     let n = 2000;
     if h > 0.0 {
         let ds = h / n as f64;
@@ -260,13 +260,30 @@ fn volume_moments(nose: &Nose, a: f64, length_m: f64) -> [f64; 4] {
             acc[3] += w * area * r * r;
         }
     }
-    let (s0, s1) = (h, length_m);
+    acc
+}
+
+/// Adds the exact moments of a cylinder of radius `a` from `s0` to `s1` behind the tip to `acc`
+/// (the same integrals as [`nose_moments`]).
+fn add_shank_moments(mut acc: [f64; 4], a: f64, s0: f64, s1: f64) -> [f64; 4] {
     let area = std::f64::consts::PI * a * a;
     acc[0] += area * (s1 - s0);
     acc[1] += area * (s1 * s1 - s0 * s0) / 2.0;
     acc[2] += area * (s1.powi(3) - s0.powi(3)) / 3.0;
     acc[3] += area * a * a * (s1 - s0);
     acc
+}
+
+/// Volume integrals of a body of revolution: (V, int s dV, int s^2 dV, int r^2 dV).
+fn volume_moments(nose: &Nose, a: f64, length_m: f64) -> [f64; 4] {
+    let h = nose.length_calibres() * 2.0 * a;
+    add_shank_moments(nose_moments(nose, a), a, h, length_m)
+}
+
+/// Transverse moment of inertia about a point `cg` behind the tip, of a body of uniform density
+/// `rho` with volume moments `mom`: thin-disc slices, r^2 / 4 + (s - cg)^2 per unit mass.
+fn transverse_inertia(mom: &[f64; 4], rho: f64, cg: f64) -> f64 {
+    rho * (mom[3] / 4.0 + mom[2] - 2.0 * cg * mom[1] + cg * cg * mom[0])
 }
 
 impl Projectile {
@@ -324,8 +341,7 @@ impl Projectile {
                 "centre of mass {cg} m behind the tip: expected inside the body (0, {length_m})"
             )));
         }
-        // Transverse inertia about the CoM: thin-disc slices, r^2/4 + (s - s_cg)^2 per unit mass.
-        let i_t = rho_eff * (mom[3] / 4.0 + mom[2] - 2.0 * cg * mom[1] + cg * cg * volume);
+        let i_t = transverse_inertia(&mom, rho_eff, cg);
         // Polar inertia: a disc of radius r has r^2 / 2 per unit mass.
         let i_p = rho_eff * mom[3] / 2.0;
         Ok(Projectile {
@@ -339,6 +355,106 @@ impl Projectile {
             polar_inertia_kg_m2: i_p,
             transverse_inertia_kg_m2: i_t,
         })
+    }
+}
+
+/// The mass properties of a body shortened by erosion ([`Shortening::at`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShortenedBody {
+    /// Length left, m.
+    pub length_m: f64,
+    /// Mass left, kg.
+    pub mass_kg: f64,
+    /// Centre of mass ahead of the original one along the body axis, m (+ toward the nose;
+    /// negative: the centre of mass has moved aft).
+    pub cg_ahead_of_original_m: f64,
+    /// Moment of inertia about a transverse axis through the new centre of mass, kg m^2.
+    pub transverse_inertia_kg_m2: f64,
+}
+
+/// What the mass properties of an eroded body need, computed once from a [`Projectile`].
+///
+/// The model of the shortened body (issue 12): Tate's eroding rod loses material at its head,
+/// and the nose of this model keeps its shape (the force law erodes mass, not the profile). So
+/// an eroded volume dV is taken off the front of the shank, just behind the nose, and the nose
+/// moves aft by the eroded length l_e = dV / (pi a^2): the body left is the same nose on a shank
+/// l_e shorter, of the same uniform density, from the same tail. With L the original length, h
+/// the nose length and s the distance behind the original tip, the body left spans
+/// s in [l_e, L]; behind its own tip (s' = s - l_e) it is the original body of length
+/// L' = L - l_e. Its volume moments are those of the nose (fixed) plus the exact cylinder
+/// from h to L' ([`nose_moments`], [`add_shank_moments`]):
+///
+///   V' = V_n + A (L' - h),  S1' = S1_n + A (L'^2 - h^2) / 2,  S2' = S2_n + A (L'^3 - h^3) / 3,
+///   R' = R_n + A a^2 (L' - h),
+///
+/// A = pi a^2. Its mass is rho V' (= the mass left, since rho V' = m - rho A l_e), its centre of
+/// mass cg' = S1' / V' behind its tip, l_e + cg' behind the original tip, and its transverse
+/// inertia about cg' is rho (R' / 4 + S2' - 2 cg' S1' + cg'^2 V') (thin discs, as for the
+/// whole body). For a cylinder (flat nose, h = 0) these reduce to m' = m L' / L, the centre of
+/// mass l_e / 2 aft of the original one, and I' = m' (3 a^2 + L'^2) / 12.
+///
+/// A body built with a given centre of mass (`cg_from_tip_m`) keeps its offset from the uniform
+/// body's. The eroded length is capped at the shank's length (the nose itself is never eroded in
+/// this model; see the domain warning in src/model/validity.rs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shortening {
+    nose: [f64; 4],
+    a: f64,
+    h: f64,
+    length_m: f64,
+    rho: f64,
+    volume_m3: f64,
+    cg_from_tip_m: f64,
+    cg_offset_m: f64,
+}
+
+impl Shortening {
+    /// The shortening data of a projectile.
+    pub fn new(p: &Projectile) -> Shortening {
+        let a = p.diameter_m / 2.0;
+        let nose = nose_moments(&p.nose, a);
+        let mom = add_shank_moments(nose, a, p.nose_length_m, p.length_m);
+        Shortening {
+            nose,
+            a,
+            h: p.nose_length_m,
+            length_m: p.length_m,
+            rho: p.mass_kg / mom[0],
+            volume_m3: mom[0],
+            cg_from_tip_m: p.cg_from_tip_m,
+            cg_offset_m: p.cg_from_tip_m - mom[1] / mom[0],
+        }
+    }
+
+    /// Length of shank lost when `mass_fraction_left` of the mass is left, m:
+    /// (1 - fraction) V / (pi a^2), capped at the shank's length (0 for a fraction of 1).
+    pub fn eroded_length_m(&self, mass_fraction_left: f64) -> f64 {
+        let area = std::f64::consts::PI * self.a * self.a;
+        ((1.0 - mass_fraction_left) * self.volume_m3 / area).clamp(0.0, self.max_eroded_length_m())
+    }
+
+    /// Length of shank whose mass is `mass_kg` at the body's mean density, m (not capped).
+    pub fn shank_length_of_mass_m(&self, mass_kg: f64) -> f64 {
+        mass_kg / (self.rho * std::f64::consts::PI * self.a * self.a)
+    }
+
+    /// The longest shank that can erode, m: the whole shank (L - h).
+    pub fn max_eroded_length_m(&self) -> f64 {
+        self.length_m - self.h
+    }
+
+    /// The body left after `eroded_length_m` of shank has eroded (see the type's documentation).
+    pub fn at(&self, eroded_length_m: f64) -> ShortenedBody {
+        let le = eroded_length_m.clamp(0.0, self.max_eroded_length_m());
+        let length_m = self.length_m - le;
+        let mom = add_shank_moments(self.nose, self.a, self.h, length_m);
+        let cg = mom[1] / mom[0] + self.cg_offset_m;
+        ShortenedBody {
+            length_m,
+            mass_kg: self.rho * mom[0],
+            cg_ahead_of_original_m: self.cg_from_tip_m - (le + cg),
+            transverse_inertia_kg_m2: transverse_inertia(&mom, self.rho, cg),
+        }
     }
 }
 
@@ -369,6 +485,78 @@ mod tests {
         let it = 0.5 * (3.0 * a * a + 0.01) / 12.0;
         assert!((p.transverse_inertia_kg_m2 / it - 1.0).abs() < 1e-9);
         assert!((p.polar_inertia_kg_m2 / (0.5 * a * a / 2.0) - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_shortened_body_with_no_erosion_is_the_body_bit_for_bit() {
+        for nose in [Nose::Flat, Nose::Hemispherical, Nose::Ogive { crh: 3.0 }] {
+            let p = Projectile::new(&ProjectileSpec::paper(nose)).unwrap();
+            let sh = Shortening::new(&p);
+            let b = sh.at(0.0);
+            assert_eq!(sh.eroded_length_m(1.0), 0.0);
+            assert_eq!(b.length_m.to_bits(), p.length_m.to_bits());
+            assert_eq!(b.mass_kg.to_bits(), p.mass_kg.to_bits());
+            assert_eq!(b.cg_ahead_of_original_m, 0.0);
+            assert_eq!(
+                b.transverse_inertia_kg_m2.to_bits(),
+                p.transverse_inertia_kg_m2.to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn a_shortened_cylinder_by_hand() {
+        // Flat nose: a solid cylinder of radius a = 5 mm, L = 129.7 mm, m = 80 g. With
+        // l_e = 20 mm eroded off its front: L' = L - l_e, m' = m L' / L, the centre of mass at
+        // L' / 2 behind the new tip, i.e. l_e + L' / 2 = L / 2 + l_e / 2 behind the old one:
+        // l_e / 2 = 10 mm aft. I' = m' (3 a^2 + L'^2) / 12 about it.
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::Flat)).unwrap();
+        let sh = Shortening::new(&p);
+        let (a, l, m, le) = (0.005, p.length_m, p.mass_kg, 0.020);
+        let b = sh.at(le);
+        let (l1, m1) = (l - le, m * (l - le) / l);
+        assert!((b.length_m - l1).abs() < 1e-15);
+        assert!((b.mass_kg / m1 - 1.0).abs() < 1e-12, "{b:?}");
+        assert!((b.cg_ahead_of_original_m + le / 2.0).abs() < 1e-12, "{b:?}");
+        let it = m1 * (3.0 * a * a + l1 * l1) / 12.0;
+        assert!(
+            (b.transverse_inertia_kg_m2 / it - 1.0).abs() < 1e-9,
+            "{b:?}"
+        );
+        // The eroded length of a mass fraction: 10 % of the mass is 10 % of the length.
+        assert!((sh.eroded_length_m(0.9) - 0.1 * l).abs() < 1e-12);
+        // Capped at the whole shank.
+        assert_eq!(sh.eroded_length_m(-1.0), sh.max_eroded_length_m());
+    }
+
+    #[test]
+    fn a_shortened_hemispherical_body_by_hand() {
+        // Hemispherical nose of radius a on a shank: volume moments about the tip are those of
+        // a hemisphere (V_n = 2/3 pi a^3, S1_n = int_0^a pi (2 a s - s^2) s ds = 5/12 pi a^4)
+        // plus a cylinder from a to L'. Its centre of mass from the tip is S1 / V. Check the
+        // shift of the centre of mass and the mass against that, at l_e = 3 calibres.
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::Hemispherical)).unwrap();
+        let sh = Shortening::new(&p);
+        let (a, le) = (0.005_f64, 0.030);
+        let pi = std::f64::consts::PI;
+        let cg = |l: f64| {
+            let v = 2.0 / 3.0 * pi * a.powi(3) + pi * a * a * (l - a);
+            let s1 = 5.0 / 12.0 * pi * a.powi(4) + pi * a * a * (l * l - a * a) / 2.0;
+            (v, s1 / v)
+        };
+        let (v0, cg0) = cg(p.length_m);
+        let (v1, cg1) = cg(p.length_m - le);
+        let b = sh.at(le);
+        assert!(
+            (b.mass_kg / (p.mass_kg * v1 / v0) - 1.0).abs() < 1e-8,
+            "{b:?}"
+        );
+        let ahead = cg0 - (le + cg1);
+        assert!(
+            (b.cg_ahead_of_original_m - ahead).abs() < 1e-8,
+            "{b:?} vs {ahead}"
+        );
+        assert!(b.transverse_inertia_kg_m2 < p.transverse_inertia_kg_m2);
     }
 
     #[test]

@@ -489,6 +489,14 @@ impl ModelParams {
                     .into(),
             ));
         }
+        if self.deformation == Deformation::Eroding && self.shank_contact == ShankContact::Tunnel {
+            return Err(ModelError::Domain(
+                "deformation = \"eroding\" with shank_contact = \"tunnel\": the tunnel follows \
+                 the original nose shoulder, which an eroding body moves aft (use shank_contact \
+                 = \"surface\")"
+                    .into(),
+            ));
+        }
         if self.n_nose == 0 || self.n_shank == 0 || self.n_theta_half == 0 || self.max_steps == 0 {
             return Err(ModelError::Domain(
                 "n_nose, n_shank, n_theta_half and max_steps must be >= 1".into(),

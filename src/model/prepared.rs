@@ -1,9 +1,9 @@
 //! A projectile, target and parameter set made ready for many shots: the surface table built
-//! once, the tunnel of tunnel contact, and the depths (spalled layer, decision depth) that the
+//! once, the shortening data of an eroding body, the tunnel of tunnel contact, and the depths (spalled layer, decision depth) that the
 //! driver and the validity checks read. The shot itself is in `trajectory`.
 
 use super::force::{li_chen_k, reflection_relief_depth_m, spall_layer_depth_m};
-use super::geometry::Projectile;
+use super::geometry::{Projectile, Shortening};
 use super::params::{FreeSurface, ModelParams};
 use super::surface::Surface;
 use super::target::Target;
@@ -23,6 +23,8 @@ pub struct Prepared {
     pub params: ModelParams,
     /// Surface elements.
     pub surface: Surface,
+    /// Mass properties of the body as its shank erodes (`deformation = "eroding"`).
+    pub shortening: Shortening,
 }
 
 impl Prepared {
@@ -51,6 +53,7 @@ impl Prepared {
             target: target.clone(),
             params: params.clone(),
             surface,
+            shortening: Shortening::new(projectile),
         })
     }
 

@@ -3,6 +3,8 @@
 //! loop can skip a whole ring that is out of the target; a ring also carries what all its elements
 //! share (axial normal, area, static factor). Only the half surface on one side of the
 //! plane of fire is stored; areas are doubled (the plane of fire is a plane of symmetry).
+//! An eroded body ([`Surface::ring_cut`]) is the same table moved aft by the eroded length, its
+//! rearmost shank rings cut at the tail.
 
 use super::geometry::Projectile;
 use std::f64::consts::PI;
@@ -52,6 +54,10 @@ pub struct Surface {
     pub rings: Vec<Ring>,
     /// Axial position of the tip from the centre of mass, m.
     pub tip_xa: f64,
+    /// Axial position of the tail from the centre of mass, m (negative).
+    pub tail_xa: f64,
+    /// Half the axial length of a shank ring's segment, m.
+    pub shank_half_m: f64,
 }
 
 impl Surface {
@@ -74,6 +80,8 @@ impl Surface {
         }
         let mut out = Surface {
             tip_xa: p.cg_from_tip_m,
+            tail_xa: p.cg_from_tip_m - p.length_m,
+            shank_half_m: 0.5 * (p.length_m - h) / n_shank as f64,
             ..Surface::default()
         };
         let nt_half = n_theta_half.max(1);
@@ -151,24 +159,54 @@ impl Surface {
         sum / (PI * a * a)
     }
 
-    /// Lowest y of any element (or ring edge) for a body at height `y` and pitch `phi`.
-    pub fn lowest_y(&self, y: f64, phi: f64) -> f64 {
+    /// Axial position and area factor of a ring of the body shortened by `cut_m` of shank
+    /// (src/model/geometry.rs, `Shortening`), or None when the ring is gone. The body left is the
+    /// same nose on a shorter shank from the same tail, which in the body frame is every ring
+    /// moved aft by `cut_m` with the shank cut at the tail: a ring wholly behind the tail is
+    /// gone, one across it keeps the part ahead of the tail (area factor: that part's fraction
+    /// of its segment; position: that part's middle). With `cut_m` = 0 every ring is as built,
+    /// bit for bit.
+    #[inline(always)]
+    pub fn ring_cut(&self, ring: &Ring, cut_m: f64) -> Option<(f64, f64)> {
+        if cut_m == 0.0 {
+            return Some((ring.xa, 1.0));
+        }
+        let xa = ring.xa - cut_m;
+        if ring.nose || xa - self.shank_half_m >= self.tail_xa {
+            return Some((xa, 1.0));
+        }
+        let front = xa + self.shank_half_m;
+        if front <= self.tail_xa {
+            return None;
+        }
+        Some((
+            0.5 * (front + self.tail_xa),
+            (front - self.tail_xa) / (2.0 * self.shank_half_m),
+        ))
+    }
+
+    /// Lowest y of any element (or ring edge) for a body at height `y` and pitch `phi`,
+    /// shortened by `cut_m` of shank (0 for the whole body).
+    pub fn lowest_y(&self, y: f64, phi: f64, cut_m: f64) -> f64 {
         let (s, c) = phi.sin_cos();
         let mut lo = f64::INFINITY;
         for ring in &self.rings {
-            let yc = y + ring.xa * s;
-            lo = lo.min(yc - ring.r * c.abs());
+            if let Some((xa, _)) = self.ring_cut(ring, cut_m) {
+                lo = lo.min(y + xa * s - ring.r * c.abs());
+            }
         }
         lo
     }
 
-    /// Highest y of any ring edge for a body at height `y` and pitch `phi`.
-    pub fn highest_y(&self, y: f64, phi: f64) -> f64 {
+    /// Highest y of any ring edge for a body at height `y` and pitch `phi`, shortened by
+    /// `cut_m` of shank (0 for the whole body).
+    pub fn highest_y(&self, y: f64, phi: f64, cut_m: f64) -> f64 {
         let (s, c) = phi.sin_cos();
         let mut hi = f64::NEG_INFINITY;
         for ring in &self.rings {
-            let yc = y + ring.xa * s;
-            hi = hi.max(yc + ring.r * c.abs());
+            if let Some((xa, _)) = self.ring_cut(ring, cut_m) {
+                hi = hi.max(y + xa * s + ring.r * c.abs());
+            }
         }
         hi
     }
@@ -201,5 +239,50 @@ mod tests {
             let a = 0.005;
             assert!((sum / (PI * a * a) - 1.0).abs() < 1e-12, "{nose:?}");
         }
+    }
+
+    #[test]
+    fn a_cut_moves_the_rings_aft_and_cuts_the_tail() {
+        let p = Projectile::new(&ProjectileSpec::paper(Nose::Flat)).unwrap();
+        let s = Surface::build(&p, 24, 32, 8, 1.0);
+        let seg = 2.0 * s.shank_half_m;
+        // Half a segment cut: every ring half a segment aft, the last shank ring half gone
+        // (its remaining half's middle a quarter segment ahead of the tail).
+        let cut = 0.5 * seg;
+        let last = s.rings.last().unwrap();
+        let (xa, w) = s.ring_cut(last, cut).unwrap();
+        assert!((w - 0.5).abs() < 1e-9, "{w}");
+        assert!((xa - (s.tail_xa + 0.25 * seg)).abs() < 1e-12);
+        let first = &s.rings[0];
+        assert_eq!(s.ring_cut(first, cut), Some((first.xa - cut, 1.0)));
+        assert_eq!(s.ring_cut(first, 0.0), Some((first.xa, 1.0)));
+        // Two segments cut: the last two rings are gone; the wetted area left is the shank's
+        // area over the length left (the flat face is not cut).
+        let cut = 2.0 * seg;
+        let gone = s
+            .rings
+            .iter()
+            .filter(|r| s.ring_cut(r, cut).is_none())
+            .count();
+        assert_eq!(gone, 2);
+        let shank_area: f64 = s
+            .rings
+            .iter()
+            .filter(|r| !r.nose)
+            .filter_map(|r| {
+                s.ring_cut(r, cut)
+                    .map(|(_, w)| w * r.area * (r.end - r.start) as f64)
+            })
+            .sum();
+        let want = 2.0 * PI * 0.005 * (p.length_m - cut);
+        assert!(
+            (shank_area / want - 1.0).abs() < 1e-9,
+            "{shank_area} vs {want}"
+        );
+        // The tip moved aft with the cut: the lowest point of a level body is unchanged, that of
+        // a pitched one rises by the cut times the pitch's sine.
+        let phi = -0.3_f64;
+        let d = s.lowest_y(0.0, phi, cut) - s.lowest_y(0.0, phi, 0.0);
+        assert!((d - cut * 0.3_f64.sin()).abs() < 1e-12, "{d}");
     }
 }

@@ -13,8 +13,16 @@
 //! ([`Flight::before_step`]); [`Prepared::shot`] is the driver that steps the integrator, tells
 //! the observers (the tunnel's shoulder path, the trajectory recorder) and stops on an
 //! [`Ending`]; the validity checks run once on the ending ([`Prepared::finish`]).
+//!
+//! The state's position and velocity are those of the body's original centre of mass, a point
+//! fixed in the body. An eroding body (`deformation = "eroding"`) is shortened as its mass goes
+//! (src/model/geometry.rs, `Shortening`): its centre of mass moves aft of that point and its
+//! inertia falls, and the equations of motion are those of a rigid body about a point that is
+//! not its centre of mass ([`eroded_derivative`]). The outcome rule and the exit velocity use the
+//! velocity of the body's current centre of mass.
 
 use super::force::ForceLaw;
+use super::geometry::Shortening;
 use super::integrate::{DormandPrince, State, Step};
 use super::params::ShankContact;
 use super::shot::wrap_deg;
@@ -48,6 +56,7 @@ pub struct Ending {
 #[derive(Debug, Clone)]
 pub struct Flight<'a> {
     surf: &'a Surface,
+    shortening: &'a Shortening,
     mode: Mode,
     decision_depth_m: f64,
     diameter_m: f64,
@@ -59,14 +68,25 @@ pub struct Flight<'a> {
     tip_depth_m: f64,
     entered: bool,
     decided: Option<Outcome>,
+    impact_speed_m_s: f64,
 }
+
+/// Fraction of the impact speed below which a body still inside the target and undecided at the
+/// time cap is a penetration ([`Flight::before_step`]).
+pub const UNDECIDED_SPEED_FRACTION: f64 = 0.1;
 
 impl<'a> Flight<'a> {
     /// A flight not yet in the target.
-    pub fn new(prep: &'a Prepared, mode: Mode, decision_depth_m: f64) -> Self {
+    pub fn new(
+        prep: &'a Prepared,
+        mode: Mode,
+        decision_depth_m: f64,
+        impact_speed_m_s: f64,
+    ) -> Self {
         let prm = &prep.params;
         Flight {
             surf: &prep.surface,
+            shortening: &prep.shortening,
             mode,
             decision_depth_m,
             diameter_m: prep.projectile.diameter_m,
@@ -78,7 +98,18 @@ impl<'a> Flight<'a> {
             tip_depth_m: 0.0,
             entered: false,
             decided: None,
+            impact_speed_m_s,
         }
+    }
+
+    /// Length of shank eroded at state `q`, m (0 for a body that lost nothing).
+    fn cut_m(&self, q: &State) -> f64 {
+        self.shortening.eroded_length_m(q[6])
+    }
+
+    /// Velocity normal to the target (v_y) of the current centre of mass at state `q`.
+    fn cg_vy(&self, q: &State) -> f64 {
+        cg_velocity(q, self.shortening)[1]
     }
 
     fn ending(&self, outcome: Outcome, t_s: f64, state: State) -> Ending {
@@ -126,6 +157,23 @@ impl<'a> Flight<'a> {
             ));
             return Ok(Some(e));
         }
+        let [vx, vy] = cg_velocity(&dp.y, self.shortening);
+        let speed = vx.hypot(vy);
+        if dp.t >= self.t_max_s && speed < UNDECIDED_SPEED_FRACTION * self.impact_speed_m_s {
+            // Inside the target (more than a calibre deep), never turned back, and 99 % of the
+            // impact energy gone: by the outcome rule a penetration. (Seen with an eroded body
+            // moving tail first through a strengthless layer: the model has no base face to
+            // stop it.)
+            let mut e = self.ending(Outcome::Embed, dp.t, dp.y);
+            e.note = Some(format!(
+                "still moving at {speed:.1} m/s inside the target ({:.1} mm deep) when the time \
+                 cap t_max_s = {} s was reached, never having turned back: counted as a \
+                 penetration",
+                self.depth_m * 1e3,
+                self.t_max_s
+            ));
+            return Ok(Some(e));
+        }
         if dp.t >= self.t_max_s {
             return Err(ModelError::StepLimit(format!(
                 "simulated time reached t_max_s = {} s without a decision",
@@ -140,15 +188,19 @@ impl<'a> Flight<'a> {
     pub fn after_step(&mut self, step: &Step) -> Option<Ending> {
         let surf = self.surf;
         let s = step.y1;
-        let low = surf.lowest_y(s[1], s[4]);
+        let cut = self.cut_m(&s);
+        let low = surf.lowest_y(s[1], s[4], cut);
         self.depth_m = self.depth_m.max(-low);
-        self.tip_depth_m = self.tip_depth_m.max(-(s[1] + surf.tip_xa * s[4].sin()));
+        self.tip_depth_m = self
+            .tip_depth_m
+            .max(-(s[1] + (surf.tip_xa - cut) * s[4].sin()));
         if low < 0.0 {
             self.entered = true;
         }
         // Ricochet decision: v_y reverses at shallow depth.
-        if self.decided.is_none() && step.y0[3] <= 0.0 && s[3] > 0.0 && self.entered {
-            let tr = step.locate(|q| q[3]);
+        let vy1 = self.cg_vy(&s);
+        if self.decided.is_none() && self.cg_vy(&step.y0) <= 0.0 && vy1 > 0.0 && self.entered {
+            let tr = step.locate(|q| self.cg_vy(q));
             let q = step.interpolate(tr);
             if self.depth_m < self.decision_depth_m {
                 self.decided = Some(Outcome::Ricochet);
@@ -164,8 +216,8 @@ impl<'a> Flight<'a> {
             }
         }
         // Whole body above the surface, moving outward: it has left the target.
-        if self.entered && s[3] > 0.0 && low > 0.0 {
-            let t_exit = step.locate(|q| surf.lowest_y(q[1], q[4]));
+        if self.entered && vy1 > 0.0 && low > 0.0 {
+            let t_exit = step.locate(|q| surf.lowest_y(q[1], q[4], self.cut_m(q)));
             let q = step.interpolate(t_exit);
             let mut e = self.ending(Outcome::Ricochet, t_exit, q);
             if self.decided != Some(Outcome::Ricochet) {
@@ -178,7 +230,7 @@ impl<'a> Flight<'a> {
             return Some(e);
         }
         if let Some(t) = self.thickness_m {
-            if surf.highest_y(s[1], s[4]) < -t && s[3] < 0.0 {
+            if surf.highest_y(s[1], s[4], cut) < -t && vy1 < 0.0 {
                 // Through the slab: the depth of penetration is its thickness (the body's
                 // deepest point, now past the rear face, is no depth in the target).
                 let mut e = self.ending(Outcome::Perforate, step.t1, s);
@@ -187,7 +239,8 @@ impl<'a> Flight<'a> {
                 return Some(e);
             }
         }
-        if s[2].hypot(s[3]) < self.v_stop_m_s {
+        let [vx1, _] = cg_velocity(&s, self.shortening);
+        if vx1.hypot(vy1) < self.v_stop_m_s {
             let ricochet = self.decided == Some(Outcome::Ricochet);
             let outcome = if ricochet {
                 Outcome::Ricochet
@@ -222,29 +275,113 @@ pub struct Recorder<'a> {
     tip_xa_m: f64,
     mass_kg: f64,
     inertia_kg_m2: f64,
+    shortening: &'a Shortening,
 }
 
 impl Observer for Recorder<'_> {
     fn observe(&mut self, t_s: f64, s: &State, f: &State) {
-        let speed = s[2].hypot(s[3]);
-        let tip = self.tip_xa_m;
+        if s[6] == 1.0 {
+            let speed = s[2].hypot(s[3]);
+            let tip = self.tip_xa_m;
+            self.points.push(TrajectoryPoint {
+                t_s,
+                tip_x_m: s[0] + tip * s[4].cos(),
+                tip_y_m: s[1] + tip * s[4].sin(),
+                cg_x_m: s[0],
+                cg_y_m: s[1],
+                vx_m_s: s[2],
+                vy_m_s: s[3],
+                speed_m_s: speed,
+                pitch_deg: s[4].to_degrees(),
+                yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
+                force_x_n: f[2] * self.mass_kg,
+                force_y_n: f[3] * self.mass_kg,
+                moment_n_m: f[5] * self.inertia_kg_m2,
+            });
+            return;
+        }
+        // An eroded body: the current centre of mass and tip, the centre of mass's velocity,
+        // and the force and moment (about the current centre of mass) from its acceleration.
+        let cut = self.shortening.eroded_length_m(s[6]);
+        let body = self.shortening.at(cut);
+        let (sn, cs) = s[4].sin_cos();
+        let (rx, ry) = (
+            body.cg_ahead_of_original_m * cs,
+            body.cg_ahead_of_original_m * sn,
+        );
+        let [vx, vy] = cg_velocity(s, self.shortening);
+        let om2 = s[5] * s[5];
+        let (ax, ay) = (f[2] - f[5] * ry - om2 * rx, f[3] + f[5] * rx - om2 * ry);
+        let mass = self.mass_kg * s[6];
+        let tip = self.tip_xa_m - cut;
         self.points.push(TrajectoryPoint {
             t_s,
-            tip_x_m: s[0] + tip * s[4].cos(),
-            tip_y_m: s[1] + tip * s[4].sin(),
-            cg_x_m: s[0],
-            cg_y_m: s[1],
-            vx_m_s: s[2],
-            vy_m_s: s[3],
-            speed_m_s: speed,
+            tip_x_m: s[0] + tip * cs,
+            tip_y_m: s[1] + tip * sn,
+            cg_x_m: s[0] + rx,
+            cg_y_m: s[1] + ry,
+            vx_m_s: vx,
+            vy_m_s: vy,
+            speed_m_s: vx.hypot(vy),
             pitch_deg: s[4].to_degrees(),
-            yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
-            // The mass and inertia left (s[6], 1 for a rigid body).
-            force_x_n: f[2] * self.mass_kg * s[6],
-            force_y_n: f[3] * self.mass_kg * s[6],
-            moment_n_m: f[5] * self.inertia_kg_m2 * s[6],
+            yaw_deg: wrap_deg((s[4] - vy.atan2(vx)).to_degrees()),
+            force_x_n: ax * mass,
+            force_y_n: ay * mass,
+            moment_n_m: f[5] * body.transverse_inertia_kg_m2,
         });
     }
+}
+
+/// Velocity (v_x, v_y) of the current centre of mass of the body at state `s`, whose position
+/// and velocity are those of the original centre of mass: v_O + omega x r_OC, with r_OC = c
+/// (cos phi, sin phi) and c the centre of mass's shift ahead along the axis. The state's own
+/// velocity, bit for bit, for a body that lost nothing.
+pub fn cg_velocity(s: &State, shortening: &Shortening) -> [f64; 2] {
+    if s[6] == 1.0 {
+        return [s[2], s[3]];
+    }
+    let c = shortening
+        .at(shortening.eroded_length_m(s[6]))
+        .cg_ahead_of_original_m;
+    let (sn, cs) = s[4].sin_cos();
+    [s[2] - s[5] * c * sn, s[3] + s[5] * c * cs]
+}
+
+/// The state derivative of an eroded body with mass `mass_kg` left (the shortened body's mass
+/// properties `body`), given the force `f` = [Fx, Fy, M_O, dm/dt] of the force law about the
+/// state's reference point O (the original centre of mass) and the original mass `mass0_kg`.
+///
+/// Derivation: the material left at an instant is a rigid body whose eroded material leaves
+/// with its own velocity (it carries its momentum away and exerts no thrust), so over the
+/// instant it obeys the rigid-body laws with its current mass m', centre of mass C and inertia
+/// I'_C: m' a_C = F and I'_C alpha = M_C, with M_C = M_O - r_OC x F. O and C are points of the
+/// same rigid body, r_OC = c (cos phi, sin phi) fixed in it over the instant, so
+/// a_O = a_C - alpha x r_OC + omega^2 r_OC; in the plane alpha x r = (-alpha r_y, alpha r_x).
+/// With c = 0 and I'_C = I this is the rigid body's F / m, M / I.
+pub fn eroded_derivative(
+    s: &State,
+    f: &[f64; 4],
+    mass_kg: f64,
+    mass0_kg: f64,
+    body: &super::geometry::ShortenedBody,
+) -> State {
+    let (sn, cs) = s[4].sin_cos();
+    let (rx, ry) = (
+        body.cg_ahead_of_original_m * cs,
+        body.cg_ahead_of_original_m * sn,
+    );
+    let m_c = f[2] - (rx * f[1] - ry * f[0]);
+    let alpha = m_c / body.transverse_inertia_kg_m2;
+    let om2 = s[5] * s[5];
+    [
+        s[2],
+        s[3],
+        f[0] / mass_kg + alpha * ry + om2 * rx,
+        f[1] / mass_kg - alpha * rx + om2 * ry,
+        s[5],
+        alpha,
+        f[3] / mass0_kg,
+    ]
 }
 
 impl Prepared {
@@ -267,19 +404,33 @@ impl Prepared {
         let beta = obliquity_deg.to_radians();
         let psi_v = -(std::f64::consts::FRAC_PI_2 - beta);
         let phi0 = psi_v + prm.yaw_deg.to_radians();
-        let y0 = -surf.lowest_y(0.0, phi0) + 1e-6 * d;
+        let y0 = -surf.lowest_y(0.0, phi0, 0.0) + 1e-6 * d;
         let s0: State = [0.0, y0, v0 * psi_v.cos(), v0 * psi_v.sin(), phi0, 0.0, 1.0];
         let tunnel = (prm.shank_contact == ShankContact::Tunnel).then(|| {
             let mut t = self.tunnel();
             t.start(&s0, 2.0 * p.length_m);
             std::cell::RefCell::new(t)
         });
+        let shortening = &self.shortening;
         let mut rhs = |s: &State| -> State {
             let guard = tunnel.as_ref().map(|t| t.borrow());
-            let f = law.eval(surf, s, guard.as_deref());
-            // An eroding body keeps its shape: mass and inertia scale with the mass left, s[6].
-            let (mk, ik) = (m * s[6], inertia * s[6]);
-            [s[2], s[3], f[0] / mk, f[1] / mk, s[5], f[2] / ik, f[3] / m]
+            if s[6] == 1.0 {
+                // Nothing eroded (always so for a rigid body): the whole body.
+                let f = law.eval(surf, s, guard.as_deref());
+                return [
+                    s[2],
+                    s[3],
+                    f[0] / m,
+                    f[1] / m,
+                    s[5],
+                    f[2] / inertia,
+                    f[3] / m,
+                ];
+            }
+            // An eroded body: the shank shortened by the eroded length (see `eroded_derivative`).
+            let cut = shortening.eroded_length_m(s[6]);
+            let f = law.eval_cut(surf, s, guard.as_deref(), cut);
+            eroded_derivative(s, &f, m * s[6], m, &shortening.at(cut))
         };
         // Absolute tolerances on the natural scales (calibre, impact speed, radian, V/d), so that
         // rtol alone sets the accuracy.
@@ -287,12 +438,13 @@ impl Prepared {
         let atol = [r * d, r * d, r * v0, r * v0, r, r * v0 / d, r];
         let h_max = prm.max_step_calibres * d / v0;
         let mut dp = DormandPrince::new(&mut rhs, 0.0, s0, 0.02 * d / v0, h_max, prm.rtol, atol);
-        let mut flight = Flight::new(self, mode, self.decision_depth_m(obliquity_deg, v0));
+        let mut flight = Flight::new(self, mode, self.decision_depth_m(obliquity_deg, v0), v0);
         let mut recorder = record.map(|points| Recorder {
             points,
             tip_xa_m: surf.tip_xa,
             mass_kg: m,
             inertia_kg_m2: inertia,
+            shortening,
         });
         if let Some(rec) = recorder.as_mut() {
             rec.observe(0.0, &dp.y, &dp.f);
@@ -331,11 +483,12 @@ impl Prepared {
         obliquity_deg: f64,
     ) -> Shot {
         let s = &e.state;
-        let speed = s[2].hypot(s[3]);
+        let [vx, vy] = cg_velocity(s, &self.shortening);
+        let speed = vx.hypot(vy);
         let (exit_v, exit_a) = match e.outcome {
             Outcome::Embed => (0.0, None),
-            Outcome::Ricochet => (speed, Some(s[3].atan2(s[2].abs()).to_degrees())),
-            Outcome::Perforate => (speed, Some((-s[3]).atan2(s[2].abs()).to_degrees())),
+            Outcome::Ricochet => (speed, Some(vy.atan2(vx.abs()).to_degrees())),
+            Outcome::Perforate => (speed, Some((-vy).atan2(vx.abs()).to_degrees())),
         };
         let mut shot = Shot {
             outcome: e.outcome,
@@ -343,7 +496,7 @@ impl Prepared {
             tip_depth_m: e.tip_depth_m,
             exit_velocity_m_s: exit_v,
             exit_angle_deg: exit_a,
-            final_yaw_deg: wrap_deg((s[4] - s[3].atan2(s[2])).to_degrees()),
+            final_yaw_deg: wrap_deg((s[4] - vy.atan2(vx)).to_degrees()),
             final_pitch_deg: s[4].to_degrees(),
             duration_s: e.t_s,
             eroded_mass_kg: self.projectile.mass_kg * (1.0 - s[6]),
@@ -373,6 +526,31 @@ mod tests {
             "params/joint-eroding-tangent.toml",
         )
         .expect("the joint set loads")
+    }
+
+    #[test]
+    fn an_undecided_slow_body_at_the_time_cap_is_a_penetration() {
+        // Found by the critical-angle search of the shortened eroding body: hemispherical
+        // aluminium at 800 m/s and 46.875 deg in the joint set stops 0.22 m deep within 1 ms,
+        // rebounds tail first at about 8 m/s (1 % of its impact speed) and, with no base face to
+        // resist it, drifts on without turning back until the time cap, which used to be an
+        // error that stopped the whole map.
+        let spec = ProjectileSpec {
+            material: crate::model::material::ALUMINIUM,
+            ..ProjectileSpec::paper(Nose::Hemispherical)
+        };
+        let p = Projectile::new(&spec).expect("projectile");
+        let prep = Prepared::new(&p, &Target::c40(), &joint()).expect("prepared");
+        let s = prep
+            .shot(800.0, 46.875, Mode::Decide, None)
+            .expect("no error");
+        assert_eq!(s.outcome, crate::model::Outcome::Embed);
+        assert!(
+            s.warnings
+                .iter()
+                .any(|w| w.contains("never having turned back")),
+            "{s:?}"
+        );
     }
 
     #[test]

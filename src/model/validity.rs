@@ -1,6 +1,6 @@
 //! Where the model stops being trustworthy: domain errors for inputs it cannot take, and warnings
 //! for results it computes but should not be believed blindly (a rigid nose loaded above the
-//! projectile's yield strength, an eroding body that lost more than its model allows, yaw at
+//! projectile's yield strength, an eroding body with less shank left than its model needs, yaw at
 //! impact, a shot that never left the free-surface layer).
 
 use super::params::{Deformation, FreeSurface};
@@ -11,29 +11,40 @@ use super::ModelError;
 /// Yaw at impact above which a warning is given, deg (the model has no yaw-dependent data).
 pub const YAW_WARN_DEG: f64 = 3.0;
 
-/// Eroded length, calibres, up to which the eroding model (`deformation = "eroding"`) is in its
-/// domain. The model erodes mass but keeps the body's shape, centre of mass and (scaled) inertia;
-/// after one calibre of shank eroded the true centre of mass has moved half a calibre aft (4 % of
-/// the paper's 13-calibre body) and the inertia of the shortened body is about 15 % below the
-/// scaled one, which is where the approximation stops being small.
-pub const ERODED_LENGTH_MAX_CALIBRES: f64 = 1.0;
+/// Shank, calibres, that an eroding body (`deformation = "eroding"`) must keep for its model to
+/// be in its domain. The model shortens the shank as the body erodes and moves its centre of
+/// mass and inertia with it (src/model/geometry.rs, `Shortening`), but keeps the nose's shape and
+/// Tate's quasi-steady erosion of a rod: once less than a calibre of shank is left the body is
+/// no longer a rod behind a nose (the end phase of an eroding rod, when its rear elastic zone is
+/// as short as its eroding head, which Tate's model does not describe), and the next step would
+/// erode the nose itself, which this model cannot. For the paper's 13-calibre bodies that is
+/// 11-12 calibres eroded.
+pub const SHANK_LEFT_MIN_CALIBRES: f64 = 1.0;
 
-/// Eroded mass as a length of shank, calibres: dm / (rho_p pi d^2 / 4) / d.
+/// Eroded mass as a length of shank, calibres: the shank length the shortened body has lost
+/// (eroded volume over pi d^2 / 4, at the body's mean density), over d.
 pub fn eroded_length_calibres(prep: &Prepared, eroded_mass_kg: f64) -> f64 {
-    let p = &prep.projectile;
-    let d = p.diameter_m;
-    eroded_mass_kg / (p.material.density_kg_m3 * std::f64::consts::FRAC_PI_4 * d * d) / d
+    prep.shortening.shank_length_of_mass_m(eroded_mass_kg) / prep.projectile.diameter_m
 }
 
-/// The warning for an eroding shot that lost more than [`ERODED_LENGTH_MAX_CALIBRES`], if it did.
+/// Shank left after an eroding shot lost `eroded_mass_kg`, calibres (negative: the erosion
+/// went past the shank into the nose).
+pub fn shank_left_calibres(prep: &Prepared, eroded_mass_kg: f64) -> f64 {
+    let p = &prep.projectile;
+    (p.length_m - p.nose_length_m) / p.diameter_m - eroded_length_calibres(prep, eroded_mass_kg)
+}
+
+/// The warning for an eroding shot that left less than [`SHANK_LEFT_MIN_CALIBRES`] of shank, if
+/// it did.
 pub fn erosion_warning(prep: &Prepared, eroded_mass_kg: f64) -> Option<String> {
-    let l = eroded_length_calibres(prep, eroded_mass_kg);
-    (prep.params.deformation == Deformation::Eroding && l > ERODED_LENGTH_MAX_CALIBRES).then(|| {
+    let left = shank_left_calibres(prep, eroded_mass_kg);
+    (prep.params.deformation == Deformation::Eroding && left < SHANK_LEFT_MIN_CALIBRES).then(|| {
         format!(
-            "the nose eroded {:.1} g ({l:.2} calibres of shank): beyond \
-             {ERODED_LENGTH_MAX_CALIBRES} calibre the eroding model, which keeps the body's \
-             shape and centre of mass, is outside its domain",
-            eroded_mass_kg * 1e3
+            "the nose eroded {:.1} g ({:.2} calibres of shank, {left:.2} left): with less than \
+             {SHANK_LEFT_MIN_CALIBRES} calibre of shank the eroding model, a nose of fixed shape \
+             on an eroding rod, is outside its domain",
+            eroded_mass_kg * 1e3,
+            eroded_length_calibres(prep, eroded_mass_kg)
         )
     })
 }
@@ -81,8 +92,8 @@ pub fn mean_nose_pressure_pa(prep: &Prepared, velocity_m_s: f64) -> f64 {
 
 /// The warning for a mean nose pressure above the projectile's yield strength at this velocity
 /// (the rigid-body assumption fails), if it is. None for an eroding body (`deformation =
-/// "eroding"`), whose model takes stresses above the yield strength; its own limit, the eroded
-/// length, is checked on each shot ([`erosion_warning`]).
+/// "eroding"`), whose model takes stresses above the yield strength; its own limit, the shank
+/// left, is checked on each shot ([`erosion_warning`]).
 pub fn nose_pressure_warning(prep: &Prepared, velocity_m_s: f64) -> Option<String> {
     if prep.params.deformation == Deformation::Eroding {
         return None;
@@ -221,5 +232,25 @@ mod tests {
         // A hand-written set claims no calibration range.
         let hand = prepared(Nose::Ogive { crh: 3.0 }, ModelParams::uncalibrated());
         assert!(calibration_range_warnings(&hand, 600.0).is_empty());
+    }
+
+    /// The eroding model's domain: a paper steel flat body (129.7 mm, 80 g, 12.97 calibres of
+    /// shank) that lost 8 g lost a tenth of its length, 1.30 calibres, and keeps 11.67; it
+    /// warns only past 11.97 calibres eroded, 80 g x 11.97 / 12.97 = 73.8 g (73 g and 74 g
+    /// bracket it).
+    #[test]
+    fn the_eroding_domain_is_a_calibre_of_shank_left() {
+        let prm = ModelParams {
+            deformation: Deformation::Eroding,
+            ..ModelParams::uncalibrated()
+        };
+        let flat = prepared(Nose::Flat, prm);
+        let l = flat.projectile.length_m / flat.projectile.diameter_m;
+        assert!((eroded_length_calibres(&flat, 0.008) - 0.1 * l).abs() < 1e-9);
+        assert!((shank_left_calibres(&flat, 0.008) - 0.9 * l).abs() < 1e-9);
+        assert!(erosion_warning(&flat, 0.008).is_none());
+        assert!(erosion_warning(&flat, 0.073).is_none());
+        let w = erosion_warning(&flat, 0.074).expect("past the domain");
+        assert!(w.contains("outside its domain"), "{w}");
     }
 }
