@@ -335,10 +335,10 @@ impl ForceLaw {
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has just been found to support AVX2.
-                return unsafe { self.eval_avx2(surf, s, tunnel, cut_m) };
+                return unsafe { self.eval_avx2((surf, cut_m), s, tunnel) };
             }
         }
-        self.eval_generic(surf, s, tunnel, cut_m)
+        self.eval_generic((surf, cut_m), s, tunnel)
     }
 
     /// [`ForceLaw::eval`] compiled for AVX2 (4 lanes a vector instead of SSE2's 2). The same
@@ -346,25 +346,15 @@ impl ForceLaw {
     /// the same bits as on any other CPU. (AVX-512 was measured slower here.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx")]
-    unsafe fn eval_avx2(
-        &self,
-        surf: &Surface,
-        s: &[f64],
-        tunnel: Option<&Tunnel>,
-        cut_m: f64,
-    ) -> [f64; 4] {
-        self.eval_generic(surf, s, tunnel, cut_m)
+    unsafe fn eval_avx2(&self, at: (&Surface, f64), s: &[f64], t: Option<&Tunnel>) -> [f64; 4] {
+        self.eval_generic(at, s, t)
     }
 
-    /// [`ForceLaw::eval`] for any CPU (inlined into the AVX2 version).
+    /// [`ForceLaw::eval_cut`] for any CPU (inlined into the AVX2 version); `at` is the surface
+    /// table and the cut.
     #[inline(always)]
-    fn eval_generic(
-        &self,
-        surf: &Surface,
-        s: &[f64],
-        tunnel: Option<&Tunnel>,
-        cut_m: f64,
-    ) -> [f64; 4] {
+    fn eval_generic(&self, at: (&Surface, f64), s: &[f64], tunnel: Option<&Tunnel>) -> [f64; 4] {
+        let (surf, cut_m) = at;
         let (y, vx, vy, phi, om) = (s[1], s[2], s[3], s[4], s[5]);
         let head = tunnel.map(|t| t.head(s));
         let (sn, c) = phi.sin_cos();
@@ -692,13 +682,8 @@ impl ForceLaw {
 impl ForceLaw {
     /// The force law element by element, as first written: the reference that
     /// [`ForceLaw::eval`] must match to the last bit.
-    fn eval_reference(
-        &self,
-        surf: &Surface,
-        s: &[f64],
-        tunnel: Option<&Tunnel>,
-        cut_m: f64,
-    ) -> [f64; 4] {
+    fn eval_reference(&self, at: (&Surface, f64), s: &[f64], t: Option<&Tunnel>) -> [f64; 4] {
+        let (surf, cut_m, tunnel) = (at.0, at.1, t);
         let (y, phi) = (s[1], s[4]);
         let head = tunnel.map(|t| t.head(s));
         let (sn, c) = phi.sin_cos();
@@ -1078,14 +1063,14 @@ mod tests {
                             };
                             for &cut in cuts {
                                 let fast = law.eval_cut(&prep.surface, &s, t, cut);
-                                let slow = law.eval_reference(&prep.surface, &s, t, cut);
+                                let slow = law.eval_reference((&prep.surface, cut), &s, t);
                                 let bits = |f: [f64; 4]| f.map(f64::to_bits);
                                 assert_eq!(
                                     bits(fast),
                                     bits(slow),
                                     "{nose} {free_surface:?} {s:?} {cut}"
                                 );
-                                let generic = law.eval_generic(&prep.surface, &s, t, cut);
+                                let generic = law.eval_generic((&prep.surface, cut), &s, t);
                                 assert_eq!(bits(generic), bits(slow));
                                 cases += 1;
                             }

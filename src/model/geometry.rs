@@ -381,8 +381,8 @@ pub struct ShortenedBody {
 /// l_e shorter, of the same uniform density, from the same tail. With L the original length, h
 /// the nose length and s the distance behind the original tip, the body left spans
 /// s in [l_e, L]; behind its own tip (s' = s - l_e) it is the original body of length
-/// L' = L - l_e. Its volume moments are those of the nose (fixed) plus the exact cylinder
-/// from h to L' ([`nose_moments`], [`add_shank_moments`]):
+/// L' = L - l_e. Its volume moments are those of the nose (fixed, by Simpson on the profile)
+/// plus the exact cylinder from h to L':
 ///
 ///   V' = V_n + A (L' - h),  S1' = S1_n + A (L'^2 - h^2) / 2,  S2' = S2_n + A (L'^3 - h^3) / 3,
 ///   R' = R_n + A a^2 (L' - h),
