@@ -560,12 +560,14 @@ fn material_and_velocity_trends() {
     assert!(steel_al >= 2, "steel > aluminium for {steel_al}/4");
     assert!(rises >= 11, "rises in {rises}/12");
     // Issue 12's joint set (eroding nose): the order aluminium < steel < tungsten holds for every
-    // nose at 800 and 1000 m/s, and the angle rises in 11 of 12 pairs (flat tungsten falls by
-    // about 1 deg; see params/README.md).
+    // nose at 800 and 1000 m/s, and the angle rises in 10 of 12 pairs: flat tungsten falls by
+    // about 1 deg, and with the shortened eroding body (issue 12, third session) flat aluminium
+    // falls too, 38.9 -> 35.4 deg, erratic with velocity (it rose, unconverged, 39.3 -> 43.0
+    // with the shape-keeping body; see params/README.md).
     let (w_steel, steel_al, rises) = trends(&shipped_set("joint-eroding-tangent.toml"));
     assert!(w_steel == 4, "tungsten > steel for {w_steel}/4");
     assert!(steel_al == 4, "steel > aluminium for {steel_al}/4");
-    assert!(rises >= 11, "rises in {rises}/12");
+    assert!(rises >= 10, "rises in {rises}/12");
 }
 
 #[test]

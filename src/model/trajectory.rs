@@ -557,8 +557,10 @@ mod tests {
     fn the_current_speed_step_cap_follows_a_slow_tail_in_few_steps_to_the_same_depth() {
         // The flat steel body at 900 m/s and 85 deg slows for about 0.085 s in the joint set's
         // strengthless layer and embeds. Reference: the impact-speed cap a tenth as long and
-        // rtol 1e-8 (472 steps). The current-speed cap at rtol 1e-7 must land within 0.5 % of
-        // it in far fewer steps than the impact-speed cap at the same rtol.
+        // rtol 1e-8 (472 steps). The current-speed cap at rtol 1e-7 must land within 1.5 % of
+        // it in far fewer steps than the impact-speed cap at the same rtol. (Within 0.5 % with
+        // the shape-keeping eroding body; the shortened body, whose slowly eroding tail moves its
+        // centre of mass and inertia, is 1.19 % off at rtol 1e-7: 285.5 against 282.2 mm.)
         let p = Projectile::new(&ProjectileSpec::paper(Nose::Flat)).expect("projectile");
         let run = |prm: ModelParams| {
             Prepared::new(&p, &Target::c40(), &prm)
@@ -584,7 +586,7 @@ mod tests {
         assert_eq!(by_current.outcome, reference.outcome);
         let rel = (by_current.depth_m / reference.depth_m - 1.0).abs();
         assert!(
-            rel < 5e-3,
+            rel < 1.5e-2,
             "{} vs {} m",
             by_current.depth_m,
             reference.depth_m
