@@ -18,7 +18,7 @@
 //! so a prior of sd `tau` is worth about `sigma^2 / (0.637 tau^2) = 1.6 (sigma / tau)^2` shots
 //! (the bound `ricochet plan compare` prints beside its measured saving).
 
-use super::posterior::{Posterior, Prior};
+use super::posterior::{Cache, Posterior, Prior};
 use super::{
     decide, gap, posterior_estimate, Method, SequentialDesign, Shot, Start, Step, StopDecision,
     StopRule,
@@ -84,14 +84,15 @@ impl SequentialDesign for Bayes {
         self.step_from(&Posterior::new(history, self.link, &self.prior))
     }
 
-    /// One posterior for both the decision and the next step.
-    fn advance(
+    /// One posterior for both the decision and the next step, from the series' running one.
+    fn advance_cached(
         &self,
         history: &[Shot],
         rule: &StopRule,
         _screen: Option<f64>,
+        cache: &mut Cache,
     ) -> (StopDecision, Option<Step>) {
-        let post = Posterior::new(history, rule.link, &self.prior);
+        let post = cache.posterior(history, rule.link, &self.prior);
         let both = matches!(gap(history), (Some(_), Some(_)));
         let estimate = (both && rule.interval == super::IntervalMethod::Bayes)
             .then(|| posterior_estimate(history, rule, &post));

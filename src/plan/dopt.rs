@@ -51,21 +51,40 @@ pub fn information(history: &[Shot], mu: f64, sigma: f64) -> [[f64; 2]; 2] {
 
 /// Determinant of the information with one more shot at `eta`.
 fn det_with(m: &[[f64; 2]; 2], eta: f64, sigma: f64) -> f64 {
-    let w = weight(eta) / (sigma * sigma);
+    det_with_weight(m, eta, weight(eta), sigma)
+}
+
+/// [`det_with`] given `weight(eta)`.
+fn det_with_weight(m: &[[f64; 2]; 2], eta: f64, weight_eta: f64, sigma: f64) -> f64 {
+    let w = weight_eta / (sigma * sigma);
     let a = m[0][0] + w;
     let b = m[0][1] + w * eta;
     let c = m[1][1] + w * eta * eta;
     a * c - b * b
 }
 
+/// Cells of the scan of [`best_eta`] on [-4, 4].
+const SCAN_STEPS: usize = 1600;
+
+/// The `i`-th point of the scan of [`best_eta`].
+fn scan_eta(i: usize) -> f64 {
+    -4.0 + 8.0 * i as f64 / SCAN_STEPS as f64
+}
+
+/// `weight` at the scan's points, computed once (the scan is the same for every shot; the
+/// values are those `weight` gives there, so the scan's result is unchanged).
+fn scan_weights() -> &'static [f64] {
+    static W: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    W.get_or_init(|| (0..=SCAN_STEPS).map(|i| weight(scan_eta(i))).collect())
+}
+
 /// The `eta` of the D-optimal next shot given the information `m` of the shots so far.
 pub fn best_eta(m: &[[f64; 2]; 2], sigma: f64) -> f64 {
     let f = |eta: f64| det_with(m, eta, sigma);
     let mut best = (0.0, f64::NEG_INFINITY);
-    let steps = 1600;
-    for i in 0..=steps {
-        let eta = -4.0 + 8.0 * i as f64 / steps as f64;
-        let v = f(eta);
+    for (i, &w) in scan_weights().iter().enumerate() {
+        let eta = scan_eta(i);
+        let v = det_with_weight(m, eta, w, sigma);
         // Ties (symmetric designs) go to the smaller |eta|, then to the lower side.
         if v > best.1 * (1.0 + 1e-12) + 1e-300 {
             best = (eta, v);

@@ -463,20 +463,28 @@ pub fn posterior_estimate(
     }
 }
 
-/// How far above the target half-width the posterior's pass-1 lower bound may lie before the
-/// screen skips the grids (a margin for the Laplace weights the bound uses).
-const SCREEN_BOUND_MARGIN: f64 = 1.1;
-
-/// The estimate by the rule's interval method (`prior` for the posterior). With `screen`, the
-/// interval is only computed when a cheap necessary sign says it may be within `screen`: the
-/// Wald half-width of the fit, or half the bracket when the outcomes do not overlap; with
-/// overlap, the posterior is then also skipped when a lower bound of its half-width from its
-/// first pass exceeds the rule's target by 10 % ([`posterior::Posterior::screened`]).
+/// The estimate by the rule's interval method (`prior` for the posterior; see
+/// [`estimate_cached`]).
 pub fn estimate(
     history: &[Shot],
     rule: &StopRule,
     prior: &posterior::Prior,
     screen: Option<f64>,
+) -> Option<PlanEstimate> {
+    estimate_cached(history, rule, prior, screen, &mut posterior::Cache::new())
+}
+
+/// The estimate by the rule's interval method, the posterior from the series' running one in
+/// `cache` ([`posterior::Running`]: the same numbers as a posterior made afresh, at the cost
+/// of the new shots only). With `screen`, the interval is only computed when a cheap necessary
+/// sign says it may be within `screen`: the Wald half-width of the fit, or half the bracket
+/// when the outcomes do not overlap.
+pub fn estimate_cached(
+    history: &[Shot],
+    rule: &StopRule,
+    prior: &posterior::Prior,
+    screen: Option<f64>,
+    cache: &mut posterior::Cache,
 ) -> Option<PlanEstimate> {
     match rule.interval {
         IntervalMethod::Lr => estimate_with(history, rule.link, rule.level, screen)
@@ -501,20 +509,9 @@ pub fn estimate(
                     if wald.is_some_and(|w| w.is_nan() || w > limit) {
                         return None;
                     }
-                    // Overlap: a lower bound of the posterior half-width from the slices'
-                    // modes alone (posterior::Posterior::screened), with a margin of 10 % over
-                    // the target (half the screen) for the Laplace weights it uses.
-                    let post = posterior::Posterior::screened(
-                        history,
-                        rule.link,
-                        prior,
-                        rule.level,
-                        SCREEN_BOUND_MARGIN * rule.target_half_width,
-                    )?;
-                    return Some(posterior_estimate(history, rule, &post));
                 }
             }
-            let post = posterior::Posterior::new(history, rule.link, prior);
+            let post = cache.posterior(history, rule.link, prior);
             Some(posterior_estimate(history, rule, &post))
         }
     }
@@ -589,6 +586,21 @@ pub fn stop_rule(
     decide(history, rule, estimate(history, rule, prior, screen))
 }
 
+/// The common stopping rule with the series' running posterior (see [`estimate_cached`]).
+pub fn stop_rule_cached(
+    history: &[Shot],
+    rule: &StopRule,
+    prior: &posterior::Prior,
+    screen: Option<f64>,
+    cache: &mut posterior::Cache,
+) -> StopDecision {
+    decide(
+        history,
+        rule,
+        estimate_cached(history, rule, prior, screen, cache),
+    )
+}
+
 /// A sequential sensitivity design: next stimulus from the history; stop and estimate are common.
 pub trait SequentialDesign: Send + Sync {
     /// Which method this is.
@@ -617,7 +629,19 @@ pub trait SequentialDesign: Send + Sync {
         rule: &StopRule,
         screen: Option<f64>,
     ) -> (StopDecision, Option<Step>) {
-        let d = stop_rule(history, rule, &self.prior(), screen);
+        self.advance_cached(history, rule, screen, &mut posterior::Cache::new())
+    }
+
+    /// [`SequentialDesign::advance`] with the series' running posterior in `cache` (what a
+    /// series that calls it at every shot needs: each shot is fed once).
+    fn advance_cached(
+        &self,
+        history: &[Shot],
+        rule: &StopRule,
+        screen: Option<f64>,
+        cache: &mut posterior::Cache,
+    ) -> (StopDecision, Option<Step>) {
+        let d = stop_rule_cached(history, rule, &self.prior(), screen, cache);
         let step = (!d.stop).then(|| self.next_stimulus(history));
         (d, step)
     }

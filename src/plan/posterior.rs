@@ -28,14 +28,16 @@ use serde::Serialize;
 use statrs::function::erf::erfc;
 use std::sync::OnceLock;
 
+mod running;
+use running::GRID_CELLS;
+pub use running::{Cache, Counters, Running};
+
 /// `pi / sqrt 3`: the logistic scale factor that gives the logit curve unit standard deviation.
 const LOGISTIC_K: f64 = std::f64::consts::PI / 1.732_050_807_568_877_2;
 /// Nodes of `log sigma`, either side of the centre.
 const SIGMA_HALF_NODES: i32 = 6;
 /// Spacing of the `log sigma` nodes (in units of the prior sd of 1).
 const SIGMA_STEP: f64 = 0.5;
-/// Cells of each slice's `mu` grid.
-const MU_CELLS: usize = 48;
 /// Drop in log density that bounds a slice's `mu` range.
 const LOG_DROP: f64 = 18.0;
 
@@ -294,10 +296,20 @@ fn cell_mass(l0: f64, l1: f64, h: f64, t: f64) -> f64 {
 }
 
 impl Slice {
+    /// Cells of the grid.
+    fn cells(&self) -> usize {
+        self.cdf.len() - 1
+    }
+
+    /// The end of the grid.
+    fn b(&self) -> f64 {
+        self.a + self.h * self.cells() as f64
+    }
+
     /// The density at `u` (log-linear between the nodes, 0 outside the slice's range).
     fn pdf_at(&self, u: f64) -> f64 {
         let s = (u - self.a) / self.h;
-        if !(0.0..MU_CELLS as f64).contains(&s) {
+        if !(0.0..self.cells() as f64).contains(&s) {
             return 0.0;
         }
         let i = s as usize;
@@ -312,31 +324,13 @@ impl Slice {
             return 0.0;
         }
         let i = s as usize;
-        if i >= MU_CELLS {
+        if i >= self.cells() {
             return 1.0;
         }
         // The exact integral of the log-linear density over the part of cell i below u.
         let t = s - i as f64;
         self.cdf[i] + cell_mass(self.log_density[i], self.log_density[i + 1], self.h, t)
     }
-}
-
-/// The shots as `(stimulus, +1 for an event or -1, count)`: repeated shots (same stimulus and
-/// outcome, as the up-and-down designs fire them) are one term with their count.
-fn signed(history: &[super::Shot]) -> Vec<(f64, f64, f64)> {
-    let mut v: Vec<(f64, f64)> = history
-        .iter()
-        .map(|s| (s.stimulus, if s.event { 1.0 } else { -1.0 }))
-        .collect();
-    v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    let mut out: Vec<(f64, f64, f64)> = Vec::with_capacity(v.len());
-    for (x, q) in v {
-        match out.last_mut() {
-            Some(last) if last.0 == x && last.1 == q => last.2 += 1.0,
-            _ => out.push((x, q, 1.0)),
-        }
-    }
-    out
 }
 
 /// The conditional log-posterior of `mu` at one sigma.
@@ -382,17 +376,18 @@ impl Conditional<'_> {
         (v, g)
     }
 
-    /// The mode on `[lo, hi]`: safeguarded Newton on the concave log-posterior.
-    fn mode(&self, lo: f64, hi: f64, start: f64) -> f64 {
+    /// The mode on `[lo, hi]`: safeguarded Newton on the concave log-posterior; with the
+    /// number of passes over the shots it took.
+    fn mode_counted(&self, lo: f64, hi: f64, start: f64) -> (f64, u64) {
         let (mut a, mut b) = (lo, hi);
         if self.slope(a).0 <= 0.0 {
-            return a;
+            return (a, 1);
         }
         if self.slope(b).0 >= 0.0 {
-            return b;
+            return (b, 2);
         }
         let mut x = start.clamp(a, b);
-        for _ in 0..60 {
+        for k in 0..60 {
             let (g, h) = self.slope(x);
             if g > 0.0 {
                 a = x;
@@ -406,19 +401,20 @@ impl Conditional<'_> {
                 0.5 * (a + b)
             };
             if (next - x).abs() <= 1e-9 * (1.0 + x.abs()) || b - a <= 1e-9 * (1.0 + x.abs()) {
-                return next;
+                return (next, k + 3);
             }
             x = next;
         }
-        x
+        (x, 62)
     }
 
     /// Where the log-posterior has dropped by `LOG_DROP` from `top` at the mode, towards `end`
-    /// (a point at or just beyond it, so that the range holds the mass).
-    fn edge(&self, mode: f64, top: f64, end: f64, curvature: f64) -> f64 {
+    /// (a point at or just beyond it, so that the range holds the mass); with the number of
+    /// passes over the shots it took.
+    fn edge_counted(&self, mode: f64, top: f64, end: f64, curvature: f64) -> (f64, u64) {
         let target = top - LOG_DROP;
         if self.value(end) >= target {
-            return end;
+            return (end, 1);
         }
         let dir = (end - mode).signum();
         let room = (end - mode).abs();
@@ -430,7 +426,7 @@ impl Conditional<'_> {
         };
         let mut x = mode + dir * spread.min(room);
         let (mut inner, mut outer) = (mode, end);
-        for _ in 0..40 {
+        for k in 0..40 {
             let (value, g) = self.value_and_slope(x);
             let v = value - target;
             if v > 0.0 {
@@ -447,80 +443,12 @@ impl Conditional<'_> {
             };
             let scale = 0.01 * (x - mode).abs() + 1e-12 * (1.0 + mode.abs());
             if (v <= 0.0 && (next - x).abs() <= scale) || (outer - inner).abs() <= scale {
-                return outer;
+                return (outer, k + 2);
             }
             x = next;
         }
-        outer
+        (outer, 41)
     }
-}
-
-/// Pass 1 of a posterior, per `log sigma` node: `(j, sigma, mode, top, curvature, log weight)`,
-/// the conditional's mode (each started from the previous one), its log density and curvature
-/// there, and the slice's log weight by the Laplace approximation.
-fn slice_modes(
-    shots: &[(f64, f64, f64)],
-    link: Link,
-    prior: &Prior,
-    mut start: f64,
-) -> Vec<(i32, f64, f64, f64, f64, f64)> {
-    let [lo, hi] = prior.limits;
-    let table = table(link);
-    let mut modes = Vec::with_capacity(2 * SIGMA_HALF_NODES as usize + 1);
-    for j in -SIGMA_HALF_NODES..=SIGMA_HALF_NODES {
-        let log_offset = j as f64 * SIGMA_STEP * prior.log_sigma_sd;
-        let sigma = prior.sigma_guess * log_offset.exp();
-        let c = Conditional {
-            shots,
-            sigma,
-            link,
-            table,
-            prior,
-        };
-        let mode = c.mode(lo, hi, start);
-        start = mode;
-        let top = c.value(mode);
-        let (_, curvature) = c.slope(mode);
-        let width = if curvature < 0.0 {
-            (2.0 * std::f64::consts::PI / -curvature)
-                .sqrt()
-                .min(hi - lo)
-        } else {
-            hi - lo
-        };
-        let prior_j = -0.5 * (j as f64 * SIGMA_STEP).powi(2);
-        modes.push((j, sigma, mode, top, curvature, prior_j + top + width.ln()));
-    }
-    modes
-}
-
-/// A lower bound, from pass 1 alone, of the half-width of the posterior's equal-tailed `level`
-/// interval of `mu` (used to skip the grids when the interval is surely too wide).
-///
-/// For a mixture `G = sum w_j G_j` with tail `t = (1 - level) / 2`, `G(q_lo) = t` gives
-/// `G_j(q_lo) <= t / w_j` for every slice, so `q_lo <= Q_j(t / w_j)`, and likewise
-/// `q_hi >= Q_j(1 - t / w_j)`: the interval is at least as wide as the central `1 - 2 t / w_j`
-/// range of any one slice with `w_j > 2 t`, and its half-width at least half that. Each slice is
-/// taken as its Laplace normal `N(mode, -1 / curvature)`, which is no wider than the slice: with
-/// overlapping outcomes the log-likelihood is most curved at the mode, where the shots sit, and
-/// flatter away from it (heavier tails than the normal). The weights are the Laplace ones of
-/// pass 1. A slice without curvature at its mode is left out (the bound only gets smaller).
-fn half_width_bound(modes: &[(i32, f64, f64, f64, f64, f64)], level: f64) -> f64 {
-    use statrs::distribution::{ContinuousCDF, Normal};
-    let tail = 0.5 * (1.0 - level);
-    let top = modes.iter().map(|m| m.5).fold(f64::NEG_INFINITY, f64::max);
-    let total: f64 = modes.iter().map(|m| (m.5 - top).exp()).sum();
-    let unit = Normal::new(0.0, 1.0).expect("the standard normal exists");
-    let mut bound: f64 = 0.0;
-    for m in modes {
-        let w = (m.5 - top).exp() / total;
-        if w <= 2.0 * tail || m.4 >= 0.0 {
-            continue;
-        }
-        let z = unit.inverse_cdf(1.0 - tail / w);
-        bound = bound.max(z / (-m.4).sqrt());
-    }
-    bound
 }
 
 /// A posterior of `(mu, sigma)` given a history and a prior.
@@ -534,121 +462,9 @@ pub struct Posterior {
 
 impl Posterior {
     /// The posterior of the shots under `prior` with the link's curve.
+    /// (its shots fed in order to a [`Running`] posterior).
     pub fn new(history: &[super::Shot], link: Link, prior: &Prior) -> Posterior {
-        Self::build(history, link, prior, None).expect("an unscreened posterior is always built")
-    }
-
-    /// The posterior, or None when the first pass already shows that its `level` interval is
-    /// wider than `max_half_width` either side of the median (see `half_width_bound`): the
-    /// cheap screen of the simulation's stop rule, which skips the grids.
-    pub fn screened(
-        history: &[super::Shot],
-        link: Link,
-        prior: &Prior,
-        level: f64,
-        max_half_width: f64,
-    ) -> Option<Posterior> {
-        Self::build(history, link, prior, Some((level, max_half_width)))
-    }
-
-    fn build(
-        history: &[super::Shot],
-        link: Link,
-        prior: &Prior,
-        screen: Option<(f64, f64)>,
-    ) -> Option<Posterior> {
-        let shots = signed(history);
-        let [lo, hi] = prior.limits;
-        let table = table(link);
-        let mut raw: Vec<(Slice, f64)> = Vec::new();
-        let start = match prior.mu {
-            MuPrior::Normal { mean, .. } => mean,
-            MuPrior::Flat => {
-                let (m0, m1) = super::gap(history);
-                match (m0, m1) {
-                    (Some(a), Some(b)) => 0.5 * (a + b),
-                    _ => 0.5 * (lo + hi),
-                }
-            }
-        };
-        let modes = slice_modes(&shots, link, prior, start);
-        if let Some((level, limit)) = screen {
-            if half_width_bound(&modes, level) > limit {
-                return None;
-            }
-        }
-        let best = modes.iter().map(|m| m.5).fold(f64::NEG_INFINITY, f64::max);
-        // Pass 2: the grid of every slice that can carry weight (a margin of 30 in log weight
-        // over the Laplace estimate, which errs on the large side for flat-topped slices).
-        for &(j, sigma, mode, top, curvature, estimate) in &modes {
-            if estimate < best - 30.0 {
-                continue;
-            }
-            let c = Conditional {
-                shots: &shots,
-                sigma,
-                link,
-                table,
-                prior,
-            };
-            let a = c.edge(mode, top, lo, curvature);
-            let b = c.edge(mode, top, hi, curvature);
-            let (a, b) = if b - a > 1e-12 * (1.0 + mode.abs()) {
-                (a, b)
-            } else {
-                let w = 1e-9 * (1.0 + mode.abs());
-                ((mode - w).max(lo), (mode + w).min(hi))
-            };
-            let h = (b - a) / MU_CELLS as f64;
-            let mut log_d: Vec<f64> = (0..=MU_CELLS).map(|i| c.value(a + i as f64 * h)).collect();
-            let peak = log_d.iter().copied().fold(top, f64::max);
-            for v in log_d.iter_mut() {
-                *v -= peak;
-            }
-            let mut cdf = vec![0.0; MU_CELLS + 1];
-            for i in 0..MU_CELLS {
-                cdf[i + 1] = cdf[i] + cell_mass(log_d[i], log_d[i + 1], h, 1.0);
-            }
-            let z = cdf[MU_CELLS];
-            let ln_z = z.ln();
-            for i in 0..=MU_CELLS {
-                log_d[i] -= ln_z;
-                cdf[i] /= z;
-            }
-            // Slice weight: prior of log sigma (normal, in units of its sd) times the integral
-            // of the unnormalised conditional, on the log scale.
-            let log_w = -0.5 * (j as f64 * SIGMA_STEP).powi(2) + peak + z.ln();
-            raw.push((
-                Slice {
-                    sigma,
-                    weight: 0.0,
-                    a,
-                    h,
-                    log_density: log_d,
-                    cdf,
-                },
-                log_w,
-            ));
-        }
-        let top = raw
-            .iter()
-            .map(|(_, w)| *w)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let total: f64 = raw.iter().map(|(_, w)| (w - top).exp()).sum();
-        let slices = raw
-            .into_iter()
-            .map(|(mut s, w)| {
-                s.weight = (w - top).exp() / total;
-                s
-            })
-            .filter(|s| s.weight > 1e-12)
-            .collect();
-        Some(Posterior {
-            slices,
-            lo,
-            hi,
-            link,
-        })
+        Running::new(link, prior).posterior(history)
     }
 
     /// Posterior probability that `mu <= u`.
@@ -703,7 +519,7 @@ impl Posterior {
         let b = self
             .slices
             .iter()
-            .map(|s| s.a + s.h * MU_CELLS as f64)
+            .map(Slice::b)
             .fold(f64::NEG_INFINITY, f64::max)
             .min(self.hi);
         (a, b)
@@ -713,18 +529,7 @@ impl Posterior {
     /// [`Posterior::quantile`] in the tests).
     #[cfg(test)]
     fn quantile_by_bisection(&self, p: f64) -> f64 {
-        let mut a = self
-            .slices
-            .iter()
-            .map(|s| s.a)
-            .fold(f64::INFINITY, f64::min)
-            .max(self.lo);
-        let mut b = self
-            .slices
-            .iter()
-            .map(|s| s.a + s.h * MU_CELLS as f64)
-            .fold(f64::NEG_INFINITY, f64::max)
-            .min(self.hi);
+        let (mut a, mut b) = self.support();
         for _ in 0..100 {
             let m = 0.5 * (a + b);
             if self.cdf(m) < p {
@@ -765,9 +570,9 @@ impl Posterior {
     /// The posterior as weighted points (see [`Points`]): each slice's cells in pairs, the
     /// pair's mass at its centre, points of mass below 1e-7 left out.
     fn points(&self) -> Points {
-        let mut raw = Vec::with_capacity(self.slices.len() * MU_CELLS / 2);
+        let mut raw = Vec::with_capacity(self.slices.len() * GRID_CELLS / 2);
         for s in &self.slices {
-            for g in 0..MU_CELLS / 2 {
+            for g in 0..s.cells() / 2 {
                 let mass = s.weight * (s.cdf[2 * g + 2] - s.cdf[2 * g]);
                 if mass > 1e-7 {
                     raw.push((s.a + s.h * (2 * g + 1) as f64, s.sigma, mass));
@@ -1073,66 +878,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// The screen's bound (pass 1 alone) against the posterior's own half-width, at every
-    /// prefix with overlapping outcomes of 30 series per method (truth logistic, x50 = 62 deg,
-    /// sd 2 deg, generic 30-89 deg start, 40 shots, both links): the screen skips the grids
-    /// when the bound exceeds 1.1 times the target, so it may only skip a stop if the bound
-    /// exceeds 1.1 times the true half-width somewhere. Also the bound is a real one there:
-    /// at most the half-width.
-    #[test]
-    fn the_screen_bound_stays_below_the_half_width() {
-        use super::super::simulate::{Response, Truth};
-        use super::super::{design, Method, Start};
-        use rand::{Rng, SeedableRng};
-        let truth = Truth {
-            x50: 62.0,
-            sigma: 2.0,
-            response: Response::Logistic,
-        };
-        let start = Start::new(30.0, 89.0, 3.0).unwrap();
-        let (mut worst, mut checked) = (0.0_f64, 0);
-        for link in [Link::Logit, Link::Probit] {
-            for m in Method::ALL {
-                let d = design(m, &start);
-                let prior = d.prior();
-                for i in 0..30u64 {
-                    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(20261218);
-                    rng.set_stream(i);
-                    let mut h: Vec<Shot> = Vec::new();
-                    while h.len() < 40 {
-                        let x = d.next_stimulus(&h).stimulus;
-                        let u: f64 = rng.gen();
-                        h.push(Shot {
-                            stimulus: x,
-                            event: u < truth.p(x),
-                        });
-                        if !matches!(super::super::gap(&h), (Some(a), Some(b)) if a > b) {
-                            continue;
-                        }
-                        let p = Posterior::new(&h, link, &prior);
-                        let (lo, hi) = p.interval(0.95);
-                        let med = p.median();
-                        let hw = (med - lo).max(hi - med);
-                        let shots = signed(&h);
-                        let start = super::super::gap(&h);
-                        let start = 0.5 * (start.0.unwrap() + start.1.unwrap());
-                        let start = match prior.mu {
-                            MuPrior::Normal { mean, .. } => mean,
-                            MuPrior::Flat => start,
-                        };
-                        let bound =
-                            half_width_bound(&slice_modes(&shots, link, &prior, start), 0.95);
-                        worst = worst.max(bound / hw);
-                        checked += 1;
-                    }
-                }
-            }
-        }
-        eprintln!("screen bound / half-width: worst {worst:.3} over {checked} prefixes");
-        assert!(checked > 1000);
-        assert!(worst <= 1.0, "worst ratio {worst}");
     }
 
     #[test]

@@ -118,8 +118,9 @@ pub fn run_series_with(
     let mut h: Vec<Shot> = Vec::with_capacity(rule.max_shots);
     let screen = screened.then_some(2.0 * rule.target_half_width);
     let mut first_estimate = None;
+    let mut cache = super::posterior::Cache::new();
     loop {
-        let (dec, step) = d.advance(&h, rule, screen);
+        let (dec, step) = d.advance_cached(&h, rule, screen, &mut cache);
         if dec.stop {
             let est = dec
                 .estimate
