@@ -29,6 +29,20 @@ fn json_of(out: &Output) -> Value {
     serde_json::from_slice(&out.stdout).expect("stdout is JSON")
 }
 
+/// `ricochet plan sheet ARGS --out DIR`, which must succeed.
+fn sheet(args: &[&str], dir: &Path) -> Output {
+    let mut all = vec!["plan", "sheet"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+    let out = run(&all);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// The header and rows of `run_sheet.csv` in `dir` (the sheet has no quoted fields).
 fn read_sheet(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let csv = std::fs::read_to_string(dir.join("run_sheet.csv")).unwrap();
@@ -412,30 +426,24 @@ fn compare_pools_the_papers_l9_conditions_by_default() {
 #[test]
 fn run_sheet_filled_in_is_a_valid_velocity_log() {
     let dir = tempfile::tempdir().unwrap();
-    let out = run(&[
-        "plan",
-        "sheet",
-        "--factor",
-        "obliquity_deg=55,65",
-        "--factor",
-        "nose=ogive,flat",
-        "--fixed",
-        "material=35CrMnSi,velocity_m_s=900",
-        "--replicates",
-        "2",
-        "--seed",
-        "11",
-        "--spacing-m",
-        "1.0",
-        "--log",
-        data("earlier_log.csv").to_str().unwrap(),
-        "--out",
-        dir.path().to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    sheet(
+        &[
+            "--factor",
+            "obliquity_deg=55,65",
+            "--factor",
+            "nose=ogive,flat",
+            "--fixed",
+            "material=35CrMnSi,velocity_m_s=900",
+            "--replicates",
+            "2",
+            "--seed",
+            "11",
+            "--spacing-m",
+            "1.0",
+            "--log",
+            data("earlier_log.csv").to_str().unwrap(),
+        ],
+        dir.path(),
     );
     let html = std::fs::read_to_string(dir.path().join("run_sheet.html")).unwrap();
     assert!(html.contains("<table>") && html.contains("S008"));
@@ -536,20 +544,9 @@ fn run_sheet_filled_in_is_a_valid_velocity_log() {
 fn sheet_from_a_study_file_takes_its_factors_and_levels() {
     let dir = tempfile::tempdir().unwrap();
     let study = concat!(env!("CARGO_MANIFEST_DIR"), "/designs/xue2016-l9.toml");
-    let out = run(&[
-        "plan",
-        "sheet",
-        "--study",
-        study,
-        "--fixed",
-        "obliquity_deg=60",
-        "--out",
-        dir.path().to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    sheet(
+        &["--study", study, "--fixed", "obliquity_deg=60"],
+        dir.path(),
     );
     let (header, rows) = read_sheet(dir.path());
     let csv = std::fs::read_to_string(dir.path().join("run_sheet.csv")).unwrap();
@@ -628,25 +625,19 @@ source = "model-critical-angle"
 "#,
     )
     .unwrap();
-    let sheet = dir.path().join("sheet");
-    let out = run(&[
-        "plan",
-        "sheet",
-        "--study",
-        study.to_str().unwrap(),
-        "--fixed",
-        "obliquity_deg=55",
-        "--out",
-        sheet.to_str().unwrap(),
-    ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let sheet_dir = dir.path().join("sheet");
+    let out = sheet(
+        &[
+            "--study",
+            study.to_str().unwrap(),
+            "--fixed",
+            "obliquity_deg=55",
+        ],
+        &sheet_dir,
     );
+    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.starts_with("18 shots (L18"), "{stdout}");
-    let (header, rows) = read_sheet(&sheet);
+    let (header, rows) = read_sheet(&sheet_dir);
     let d = header.iter().position(|h| h == "diameter_mm").unwrap();
     assert_eq!(rows.len(), 18);
     for level in ["8", "12"] {
@@ -881,22 +872,16 @@ fn compare_puts_bayes_and_the_interval_candidates_side_by_side() {
 #[test]
 fn a_sequential_sheet_is_the_next_shot_with_both_follow_ups() {
     let dir = tempfile::tempdir().unwrap();
-    let out = run(&[
-        "plan",
-        "sheet",
-        "--method",
-        "bayes",
-        "--condition",
-        CONDITION,
-        "--history",
-        data("history_overlap.csv").to_str().unwrap(),
-        "--out",
-        dir.path().to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    sheet(
+        &[
+            "--method",
+            "bayes",
+            "--condition",
+            CONDITION,
+            "--history",
+            data("history_overlap.csv").to_str().unwrap(),
+        ],
+        dir.path(),
     );
     let (header, rows) = read_sheet(dir.path());
     assert_eq!(rows.len(), 1);

@@ -214,8 +214,8 @@ pub struct CompareArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Compute the interval at every shot instead of behind the cheap screens (the Wald
-    /// half-width or half the bracket within twice the target, then a lower bound of the
-    /// posterior half-width): slower, for checking that the screens change no result.
+    /// half-width or half the bracket within twice the target): slower, for checking that the
+    /// screens change no result.
     #[arg(long)]
     pub no_screen: bool,
     /// Output format.

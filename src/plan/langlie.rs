@@ -125,25 +125,19 @@ mod tests {
         // (66 + 70)/2 = 68; after the third non-event U = 70 + 8 = 78: (68 + 78)/2 = 73, then
         // U = 86: (73 + 86)/2 = 79.5, beyond the bracket. Only events mirror it.
         let l = Langlie::new(Start::new(54.0, 70.0, 3.0).unwrap());
-        let mut h = Vec::new();
-        for expected in [62.0, 66.0, 68.0, 73.0, 79.5] {
-            let x = l.next_stimulus(&h).stimulus;
-            assert_eq!(x, expected);
-            h.push(Shot {
-                stimulus: x,
-                event: false,
-            });
-        }
+        // Fires the expected stimuli in turn, each with the same outcome.
+        let fire = |expected: [f64; 5], event: bool| {
+            let mut h = Vec::new();
+            for x_expected in expected {
+                let x = l.next_stimulus(&h).stimulus;
+                assert_eq!(x, x_expected);
+                h.push(Shot { stimulus: x, event });
+            }
+            h
+        };
+        let h = fire([62.0, 66.0, 68.0, 73.0, 79.5], false);
         assert_eq!(l.limits(&h), (54.0, 70.0 + 3.0 * 8.0));
-        let mut h = Vec::new();
-        for expected in [62.0, 58.0, 56.0, 51.0, 44.5] {
-            let x = l.next_stimulus(&h).stimulus;
-            assert_eq!(x, expected);
-            h.push(Shot {
-                stimulus: x,
-                event: true,
-            });
-        }
+        fire([62.0, 58.0, 56.0, 51.0, 44.5], true);
         // The run ended: the limits reached stay (here U after two non-events: unchanged).
         let h = [
             Shot {

@@ -171,6 +171,34 @@ fn extra_columns(rows: &[SheetRow]) -> Vec<String> {
     names
 }
 
+/// A row's cells before its notes: every column empty, then the shot id, the condition's
+/// columns that go to the log as they are, the charge and the screen geometry.
+fn row_cells(
+    spec: &SheetSpec,
+    shot_id: &str,
+    cond: &BTreeMap<String, String>,
+    charge_g: Option<f64>,
+) -> BTreeMap<&'static str, String> {
+    let mut cells: BTreeMap<&'static str, String> =
+        SHEET_COLUMNS.iter().map(|&c| (c, String::new())).collect();
+    cells.insert("shot_id", shot_id.to_string());
+    for &d in DIRECT {
+        if let Some(v) = cond.get(d) {
+            cells.insert(d, v.clone());
+        }
+    }
+    if let Some(c) = charge_g {
+        cells.insert("charge_g", format!("{c:.2}"));
+    }
+    if let Some(s) = spec.spacing_m {
+        cells.insert("spacing_m", format!("{s}"));
+    }
+    if let Some(s) = spec.screen_to_target_m {
+        cells.insert("screen_to_target_m", format!("{s}"));
+    }
+    cells
+}
+
 fn parse_number(name: &str, v: &str) -> Result<f64, PlanError> {
     v.trim()
         .parse::<f64>()
@@ -241,25 +269,7 @@ pub fn build(
             None => (None, None),
         };
         let shot_id = format!("{}{:03}", spec.id_prefix, r.run);
-        let mut cells: BTreeMap<&'static str, String> = BTreeMap::new();
-        for &c in SHEET_COLUMNS {
-            cells.insert(c, String::new());
-        }
-        cells.insert("shot_id", shot_id.clone());
-        for &d in DIRECT {
-            if let Some(v) = cond.get(d) {
-                cells.insert(d, v.clone());
-            }
-        }
-        if let Some(c) = charge_g {
-            cells.insert("charge_g", format!("{c:.2}"));
-        }
-        if let Some(s) = spec.spacing_m {
-            cells.insert("spacing_m", format!("{s}"));
-        }
-        if let Some(s) = spec.screen_to_target_m {
-            cells.insert("screen_to_target_m", format!("{s}"));
-        }
+        let mut cells = row_cells(spec, &shot_id, &cond, charge_g);
         let mut notes = vec![format!("plan run {}", r.run)];
         if let Some(v) = velocity {
             notes.push(format!("velocity {v} m/s"));
@@ -363,23 +373,7 @@ pub fn sequential(
         )?;
         let run = shots.len() + 1;
         let shot_id = format!("{}{:03}", spec.id_prefix, run);
-        let mut cells: BTreeMap<&'static str, String> =
-            SHEET_COLUMNS.iter().map(|&c| (c, String::new())).collect();
-        cells.insert("shot_id", shot_id.clone());
-        for &d in DIRECT {
-            if let Some(v) = cond.get(d) {
-                cells.insert(d, v.clone());
-            }
-        }
-        if let Some(c) = charge_g {
-            cells.insert("charge_g", format!("{c:.2}"));
-        }
-        if let Some(s) = spec.spacing_m {
-            cells.insert("spacing_m", format!("{s}"));
-        }
-        if let Some(s) = spec.screen_to_target_m {
-            cells.insert("screen_to_target_m", format!("{s}"));
-        }
+        let mut cells = row_cells(spec, &shot_id, &cond, charge_g);
         let model = predicted_outcome
             .as_deref()
             .map_or(String::new(), |p| format!("; model: {p}"));
