@@ -586,21 +586,6 @@ pub fn stop_rule(
     decide(history, rule, estimate(history, rule, prior, screen))
 }
 
-/// The common stopping rule with the series' running posterior (see [`estimate_cached`]).
-pub fn stop_rule_cached(
-    history: &[Shot],
-    rule: &StopRule,
-    prior: &posterior::Prior,
-    screen: Option<f64>,
-    cache: &mut posterior::Cache,
-) -> StopDecision {
-    decide(
-        history,
-        rule,
-        estimate_cached(history, rule, prior, screen, cache),
-    )
-}
-
 /// A sequential sensitivity design: next stimulus from the history; stop and estimate are common.
 pub trait SequentialDesign: Send + Sync {
     /// Which method this is.
@@ -641,7 +626,8 @@ pub trait SequentialDesign: Send + Sync {
         screen: Option<f64>,
         cache: &mut posterior::Cache,
     ) -> (StopDecision, Option<Step>) {
-        let d = stop_rule_cached(history, rule, &self.prior(), screen, cache);
+        let estimate = estimate_cached(history, rule, &self.prior(), screen, cache);
+        let d = decide(history, rule, estimate);
         let step = (!d.stop).then(|| self.next_stimulus(history));
         (d, step)
     }
