@@ -305,3 +305,148 @@ impl Cache {
             .map_or(Counters::default(), |r| r.counters())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::simulate::{Response, Truth};
+    use crate::plan::{design, Method, Start};
+    use rand::{Rng, SeedableRng};
+
+    /// The same history with every grid made afresh from all its shots (what each shot's
+    /// posterior was before the running one).
+    fn fresh(link: Link, prior: &Prior, history: &[Shot]) -> Posterior {
+        let mut r = Running::new(link, prior);
+        for &shot in history {
+            let q = if shot.event { 1.0 } else { -1.0 };
+            match r
+                .shots
+                .iter_mut()
+                .find(|s| s.0 == shot.stimulus && s.1 == q)
+            {
+                Some(s) => s.2 += 1.0,
+                None => r.shots.push((shot.stimulus, q, 1.0)),
+            }
+        }
+        let start = 0.5 * (prior.limits[0] + prior.limits[1]);
+        for k in 0..r.grids.len() {
+            let (j, sigma) = (r.grids[k].j, r.grids[k].sigma);
+            r.grids[k] = r.grid(j, sigma, start);
+        }
+        r.snapshot()
+    }
+
+    /// Series of every method against a logistic truth (x50 = 62 deg, sd 2 deg, generic
+    /// 30-89 deg start, 40 shots, both links): after every shot each grid holds its
+    /// conditional by the module's rules (at least 48 cells within 18 of the peak node, or the
+    /// narrowest grid; ends 18 below the peak or at the limits), and the running posterior's
+    /// 95 % interval and median agree with those of grids made afresh from the same shots to
+    /// 2e-3 deg (both grids resolve the conditional on at least 48 cells; what differs is
+    /// where the nodes fall). Prints the shots fed, the grids re-made and the term
+    /// evaluations per shot against those of making every grid afresh at every shot.
+    #[test]
+    fn the_running_grids_hold_the_posterior_of_grids_made_afresh() {
+        let truth = Truth {
+            x50: 62.0,
+            sigma: 2.0,
+            response: Response::Logistic,
+        };
+        let start = Start::new(30.0, 89.0, 3.0).unwrap();
+        let (mut worst, mut checked) = (0.0_f64, 0);
+        for link in [Link::Logit, Link::Probit] {
+            for m in Method::ALL {
+                let d = design(m, &start);
+                let prior = d.prior();
+                let (mut fed, mut afresh) = (Counters::default(), 0u64);
+                for i in 0..8u64 {
+                    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(20261218);
+                    rng.set_stream(i);
+                    let mut running = Running::new(link, &prior);
+                    let mut h: Vec<Shot> = Vec::new();
+                    while h.len() < 40 {
+                        let x = d.next_stimulus(&h).stimulus;
+                        let u: f64 = rng.gen();
+                        h.push(Shot {
+                            stimulus: x,
+                            event: u < truth.p(x),
+                        });
+                        let p = running.posterior(&h);
+                        for g in &running.grids {
+                            let peak = g.values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                            let level = peak - LOG_DROP;
+                            let first = g.values.iter().position(|&v| v >= level).unwrap();
+                            let last = g.values.iter().rposition(|&v| v >= level).unwrap();
+                            let narrowest = g.b - g.a <= 4e-9 * (1.0 + g.a.abs());
+                            assert!(last - first >= MIN_RANGE_CELLS || narrowest);
+                            assert!(narrowest || first > 0 || g.a == prior.limits[0]);
+                            assert!(narrowest || last < GRID_CELLS || g.b == prior.limits[1]);
+                        }
+                        let q = fresh(link, &prior, &h);
+                        let (a, b) = (p.interval(0.95), q.interval(0.95));
+                        let diff = (a.0 - b.0)
+                            .abs()
+                            .max((a.1 - b.1).abs())
+                            .max((p.median() - q.median()).abs());
+                        worst = worst.max(diff);
+                        checked += 1;
+                        afresh += (2 * SIGMA_HALF_NODES as u64 + 1)
+                            * (GRID_CELLS as u64 + 1)
+                            * q_shots(&h);
+                    }
+                    let c = running.counters();
+                    fed.shots += c.shots;
+                    fed.regrids += c.regrids;
+                    fed.term_evaluations += c.term_evaluations;
+                }
+                eprintln!(
+                    "{} {link:?}: {} shots, {:.2} grids re-made per shot, {:.0} term evaluations per shot (grids made afresh: {:.0})",
+                    m.name(),
+                    fed.shots,
+                    fed.regrids as f64 / fed.shots as f64,
+                    fed.term_evaluations as f64 / fed.shots as f64,
+                    afresh as f64 / fed.shots as f64
+                );
+            }
+        }
+        eprintln!(
+            "running against afresh: worst difference {worst:.2e} deg over {checked} prefixes"
+        );
+        assert!(checked >= 3000);
+        assert!(worst < 2e-3, "worst difference {worst} deg");
+    }
+
+    /// Distinct (stimulus, outcome) pairs of a history: the terms of its likelihood.
+    fn q_shots(h: &[Shot]) -> u64 {
+        let mut seen: Vec<(f64, bool)> = Vec::new();
+        for s in h {
+            if !seen.contains(&(s.stimulus, s.event)) {
+                seen.push((s.stimulus, s.event));
+            }
+        }
+        seen.len() as u64
+    }
+
+    #[test]
+    fn a_history_that_is_not_an_extension_starts_again() {
+        let prior = Prior::weak(3.0, [0.0, 89.9]);
+        let h: Vec<Shot> = [(55.0, false), (62.0, true), (58.0, true), (60.0, false)]
+            .iter()
+            .map(|&(stimulus, event)| Shot { stimulus, event })
+            .collect();
+        let mut r = Running::new(Link::Logit, &prior);
+        let _ = r.posterior(&h);
+        let mut other = h.clone();
+        other[1].event = false;
+        let a = r.posterior(&other).interval(0.95);
+        let b = Posterior::new(&other, Link::Logit, &prior).interval(0.95);
+        assert_eq!(a, b);
+        // A cache made for one prior is made again for another.
+        let mut cache = Cache::new();
+        let _ = cache.posterior(&h, Link::Logit, &prior);
+        let normal = Prior::normal(60.0, 2.0, 3.0, [0.0, 89.9]);
+        assert_eq!(
+            cache.posterior(&h, Link::Logit, &normal).interval(0.95),
+            Posterior::new(&h, Link::Logit, &normal).interval(0.95)
+        );
+    }
+}
