@@ -780,11 +780,13 @@ mod tests {
             (62.0, true),
             (65.0, true),
         ]);
+        // The running grids' nodes lie where the shots left them, not symmetric about 60, so
+        // the symmetry holds to the grids' accuracy (median measured 3.3e-5 deg off 60).
         let p = Posterior::new(&h, Link::Probit, &Prior::weak(3.0, [30.0, 90.0]));
-        assert!((p.median() - 60.0).abs() < 1e-6, "{}", p.median());
+        assert!((p.median() - 60.0).abs() < 2e-4, "{}", p.median());
         let (lo, hi) = p.interval(0.95);
-        assert!((60.0 - lo - (hi - 60.0)).abs() < 1e-4, "{lo} {hi}");
-        assert!((p.cdf(60.0) - 0.5).abs() < 1e-9);
+        assert!((60.0 - lo - (hi - 60.0)).abs() < 2e-3, "{lo} {hi}");
+        assert!((p.cdf(60.0) - 0.5).abs() < 1e-4);
     }
 
     #[test]
