@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{run, write};
+use common::{refused, run, run_on, run_split, write};
 use serde_json::Value;
 use std::fs;
 use std::path::Path;
@@ -33,16 +33,6 @@ fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
-fn refused(o: &Output) -> String {
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "stdout: {}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 /// A CSV section: its header and rows, split on commas (no quoted cells in these outputs).
 fn csv_rows(section: &str) -> Vec<Vec<String>> {
     section
@@ -64,16 +54,10 @@ fn cell(rows: &[Vec<String>], key: &str, column: &str) -> String {
 fn anova_csv_has_empty_cells_and_full_precision() {
     let tmp = tempfile::tempdir().unwrap();
     let f = write(tmp.path(), "t6.csv", TABLE6);
-    let o = run(&[
-        "anova",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material,velocity_m_s",
-        "--format",
-        "csv",
-    ]);
+    let o = run_split(
+        &["anova", f.to_str().unwrap()],
+        "--response eta_deg --factors nose,material,velocity_m_s --format csv",
+    );
     let out = stdout(&o);
     assert!(!out.contains('-'), "no '-' placeholders in CSV:\n{out}");
     let rows = csv_rows(&out);
@@ -92,18 +76,12 @@ fn anova_csv_has_empty_cells_and_full_precision() {
 
 #[test]
 fn range_csv_has_full_precision() {
-    let tmp = tempfile::tempdir().unwrap();
-    let f = write(tmp.path(), "t6.csv", TABLE6);
-    let out = stdout(&run(&[
+    let out = stdout(&run_on(
+        "t6.csv",
+        TABLE6,
         "range",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material",
-        "--format",
-        "csv",
-    ]));
+        "--response eta_deg --factors nose,material --format csv",
+    ));
     let rows = csv_rows(&out);
     // Mean of material = aluminium: (51 + 53 + 65)/3 = 56.333...
     let r = rows.iter().find(|r| r[1] == "aluminium").unwrap();
@@ -118,20 +96,10 @@ fn regress_csv_holds_fit_statistics_and_predictions() {
         "t7.csv",
         "v,eta\n652,40\n743,45\n858,50\n922,55\n1022,66\n",
     );
-    let out = stdout(&run(&[
-        "regress",
-        f.to_str().unwrap(),
-        "--y",
-        "eta",
-        "--x",
-        "v",
-        "--degree",
-        "2",
-        "--predict",
-        "800",
-        "--format",
-        "csv",
-    ]));
+    let out = stdout(&run_split(
+        &["regress", f.to_str().unwrap()],
+        "--y eta --x v --degree 2 --predict 800 --format csv",
+    ));
     let sections: Vec<&str> = out.split("\n\n").collect();
     assert_eq!(sections.len(), 3, "{out}");
     let coef = csv_rows(sections[0]);
@@ -157,22 +125,12 @@ fn regress_csv_holds_fit_statistics_and_predictions() {
 
 #[test]
 fn smaller_the_better_sn_of_an_all_zero_run_is_refused() {
-    let tmp = tempfile::tempdir().unwrap();
-    let f = write(
-        tmp.path(),
+    let e = refused(&run_on(
         "z.csv",
         "a,b,y1,y2\n1,1,5,0\n1,2,3,4\n2,1,6,6\n2,2,0,0\n",
-    );
-    let e = refused(&run(&[
         "range",
-        f.to_str().unwrap(),
-        "--response",
-        "y1,y2",
-        "--factors",
-        "a,b",
-        "--sn",
-        "smaller",
-    ]));
+        "--response y1,y2 --factors a,b --sn smaller",
+    ));
     assert!(e.contains("z.csv"), "{e}");
     assert!(e.contains("run 4 (a=2, b=2) has every response 0"), "{e}");
 }
@@ -182,14 +140,10 @@ fn a_response_used_as_a_factor_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let f = write(tmp.path(), "t6.csv", TABLE6);
     for cmd in ["anova", "range"] {
-        let e = refused(&run(&[
-            cmd,
-            f.to_str().unwrap(),
-            "--response",
-            "eta_deg",
-            "--factors",
-            "nose,eta_deg",
-        ]));
+        let e = refused(&run_split(
+            &[cmd, f.to_str().unwrap()],
+            "--response eta_deg --factors nose,eta_deg",
+        ));
         assert!(
             e.contains("'eta_deg' is also the response column"),
             "{cmd}: {e}"
@@ -202,14 +156,10 @@ fn a_factor_listed_twice_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let f = write(tmp.path(), "t6.csv", TABLE6);
     for cmd in ["anova", "range"] {
-        let e = refused(&run(&[
-            cmd,
-            f.to_str().unwrap(),
-            "--response",
-            "eta_deg",
-            "--factors",
-            "nose,nose",
-        ]));
+        let e = refused(&run_split(
+            &[cmd, f.to_str().unwrap()],
+            "--response eta_deg --factors nose,nose",
+        ));
         assert!(e.contains("'nose' is listed twice"), "{cmd}: {e}");
     }
 }
@@ -409,16 +359,10 @@ fn out_of_range_and_constant_inputs_are_refused() {
         "{err}"
     );
     let f = common::write(d.path(), "line.csv", "x,y\n1,1\n2,2.1\n3,2.9\n4,4.2\n");
-    let out = common::run(&[
-        "regress",
-        f.to_str().unwrap(),
-        "--y",
-        "y",
-        "--x",
-        "x",
-        "--predict",
-        "nan",
-    ]);
+    let out = common::run_split(
+        &["regress", f.to_str().unwrap()],
+        "--y y --x x --predict nan",
+    );
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a finite number"));
 }
@@ -433,32 +377,20 @@ fn invalid_terms_and_empty_interaction_cells_are_named() {
         "a,b,y\na1,b1,1\na1,b1,1.5\na1,b2,2\na1,b2,2.5\na2,b1,3\na2,b1,3.2\n",
     );
     let p = f.to_str().unwrap();
-    let out = common::run(&[
-        "anova",
-        p,
-        "--response",
-        "y",
-        "--factors",
-        "a,b",
-        "--interaction",
-        "a:b",
-    ]);
+    let out = common::run_split(
+        &["anova", p],
+        "--response y --factors a,b --interaction a:b",
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
         err.contains("a=a2, b=b2") && !err.contains("a:b[a"),
         "{err}"
     );
-    let out = common::run(&[
-        "anova",
-        p,
-        "--response",
-        "y",
-        "--factors",
-        "a,b",
-        "--interaction",
-        "a:a",
-    ]);
+    let out = common::run_split(
+        &["anova", p],
+        "--response y --factors a,b --interaction a:a",
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2));
     assert!(err.contains("names factor 'a' twice"), "{err}");
@@ -494,16 +426,10 @@ fn same_number_labels_are_one_level_and_inputs_echo_as_written() {
 fn nominal_type_ii_refuses_a_zero_mean_run() {
     let d = tempfile::tempdir().unwrap();
     let f = common::write(d.path(), "sn.csv", "a,y1,y2\nx,-1,1\nz,2,3\n");
-    let out = common::run(&[
-        "range",
-        f.to_str().unwrap(),
-        "--response",
-        "y1,y2",
-        "--factors",
-        "a",
-        "--sn",
-        "nominal2",
-    ]);
+    let out = common::run_split(
+        &["range", f.to_str().unwrap()],
+        "--response y1,y2 --factors a --sn nominal2",
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("has mean 0"), "{err}");

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{run, write};
+use common::{refused, run, run_on, run_split, write};
 use serde_json::Value;
 use std::path::Path;
 use std::process::Output;
@@ -54,16 +54,10 @@ fn stderr(out: &Output) -> String {
 fn anova_table6_column4_as_error() {
     let d = tempfile::tempdir().unwrap();
     let f = write(d.path(), "t6.csv", TABLE6);
-    let v = json(&run(&[
-        "anova",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material,velocity_m_s",
-        "--format",
-        "json",
-    ]));
+    let v = json(&run_split(
+        &["anova", f.to_str().unwrap()],
+        "--response eta_deg --factors nose,material,velocity_m_s --format json",
+    ));
     // SS(nose) = 518/3, SS(material) = 150, SS(velocity) = 38/3, SS(error) = 50/3 on 2 df.
     assert!(close(&row(&v, "nose")["ss"], 518.0 / 3.0));
     assert!(close(&row(&v, "material")["ss"], 150.0));
@@ -84,18 +78,10 @@ fn anova_table6_column4_as_error() {
 fn anova_table6_velocity_pooled() {
     let d = tempfile::tempdir().unwrap();
     let f = write(d.path(), "t6.csv", TABLE6);
-    let v = json(&run(&[
-        "anova",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material,velocity_m_s",
-        "--pool",
-        "velocity_m_s",
-        "--format",
-        "json",
-    ]));
+    let v = json(&run_split(
+        &["anova", f.to_str().unwrap()],
+        "--response eta_deg --factors nose,material,velocity_m_s --pool velocity_m_s --format json",
+    ));
     // Error = (50 + 38)/3 on 4 df: MSe = 22/3; F(nose) = (259/3)/(22/3) = 259/22.
     assert!(close(&row(&v, "nose")["f"], 259.0 / 22.0));
     assert!((row(&v, "nose")["p"].as_f64().unwrap() - 0.0210872572405755).abs() < 1e-12);
@@ -107,17 +93,12 @@ fn anova_table6_velocity_pooled() {
 
 #[test]
 fn anova_pool_auto_reports_its_reason_in_the_table() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "t6.csv", TABLE6);
-    let out = run(&[
+    let out = run_on(
+        "t6.csv",
+        TABLE6,
         "anova",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material,velocity_m_s",
-        "--pool-auto",
-    ]);
+        "--response eta_deg --factors nose,material,velocity_m_s --pool-auto",
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("pooled velocity_m_s"), "{text}");
@@ -126,18 +107,12 @@ fn anova_pool_auto_reports_its_reason_in_the_table() {
 
 #[test]
 fn range_table6_sums_follow_from_the_results() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "t6.csv", TABLE6);
-    let v = json(&run(&[
+    let v = json(&run_on(
+        "t6.csv",
+        TABLE6,
         "range",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material,velocity_m_s",
-        "--format",
-        "json",
-    ]));
+        "--response eta_deg --factors nose,material,velocity_m_s --format json",
+    ));
     let fs = v["factors"].as_array().unwrap();
     // Level sums from the nine results: nose 51+57+63, 53+59+67, 65+68+69; material
     // 51+53+65, 57+59+68, 63+67+69; velocity (800: runs 1,6,8) 186, (900: 2,4,9) 179, (1000) 187.
@@ -160,28 +135,12 @@ fn range_table6_sums_follow_from_the_results() {
 
 #[test]
 fn regress_table7_quadratic_and_prediction_interval() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(
-        d.path(),
+    let v = json(&run_on(
         "t7.csv",
         "v_m_s,eta_deg\n652,40\n743,45\n858,50\n922,55\n1022,66\n",
-    );
-    let v = json(&run(&[
         "regress",
-        f.to_str().unwrap(),
-        "--y",
-        "eta_deg",
-        "--x",
-        "v_m_s",
-        "--degree",
-        "2",
-        "--predict",
-        "800",
-        "--inverse",
-        "60",
-        "--format",
-        "json",
-    ]));
+        "--y eta_deg --x v_m_s --degree 2 --predict 800 --inverse 60 --format json",
+    ));
     // Exact rational values from issue 3.
     let c = v["coefficients"].as_array().unwrap();
     let rel = |x: &Value, e: f64| ((x.as_f64().unwrap() - e) / e).abs() < 1e-13;
@@ -208,25 +167,15 @@ fn regress_table7_quadratic_and_prediction_interval() {
 
 #[test]
 fn non_numeric_response_names_file_line_and_column() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(
-        d.path(),
+    let e = refused(&run_on(
         "bad.csv",
         &TABLE6.replace(
             "4,hemispherical,aluminium,900,53",
             "4,hemispherical,aluminium,900,5x3",
         ),
-    );
-    let out = run(&[
         "anova",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let e = stderr(&out);
+        "--response eta_deg --factors nose,material",
+    ));
     // Line 6: comment line 1, header line 2, run 4 on line 6.
     assert!(
         e.contains("bad.csv")
@@ -239,18 +188,12 @@ fn non_numeric_response_names_file_line_and_column() {
 
 #[test]
 fn missing_response_column_is_named() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "t6.csv", TABLE6);
-    let out = run(&[
+    let e = refused(&run_on(
+        "t6.csv",
+        TABLE6,
         "range",
-        f.to_str().unwrap(),
-        "--response",
-        "angle",
-        "--factors",
-        "nose",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let e = stderr(&out);
+        "--response angle --factors nose",
+    ));
     assert!(
         e.contains("t6.csv") && e.contains("no column 'angle'"),
         "{e}"
@@ -259,20 +202,12 @@ fn missing_response_column_is_named() {
 
 #[test]
 fn level_outside_the_design_names_line_and_column() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "t6.csv", TABLE6);
-    let out = run(&[
+    let e = refused(&run_on(
+        "t6.csv",
+        TABLE6,
         "anova",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material",
-        "--levels",
-        "nose=conical,ogive,flat",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let e = stderr(&out);
+        "--response eta_deg --factors nose,material --levels nose=conical,ogive,flat",
+    ));
     // The first hemispherical run is run 4, on line 6.
     assert!(
         e.contains("line 6") && e.contains("column 'nose'") && e.contains("hemispherical"),
@@ -282,20 +217,12 @@ fn level_outside_the_design_names_line_and_column() {
 
 #[test]
 fn empty_group_is_named() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "t6.csv", TABLE6);
-    let out = run(&[
+    let e = refused(&run_on(
+        "t6.csv",
+        TABLE6,
         "range",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose",
-        "--levels",
-        "nose=conical,hemispherical,ogive,flat",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let e = stderr(&out);
+        "--response eta_deg --factors nose --levels nose=conical,hemispherical,ogive,flat",
+    ));
     assert!(
         e.contains("column 'nose'") && e.contains("'flat'") && e.contains("empty group"),
         "{e}"
@@ -304,18 +231,12 @@ fn empty_group_is_named() {
 
 #[test]
 fn empty_factor_cell_names_its_line() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "t6.csv", &TABLE6.replace("7,ogive,", "7,,"));
-    let out = run(&[
+    let e = refused(&run_on(
+        "t6.csv",
+        &TABLE6.replace("7,ogive,", "7,,"),
         "anova",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let e = stderr(&out);
+        "--response eta_deg --factors nose,material",
+    ));
     assert!(
         e.contains("line 9") && e.contains("column 'nose' is empty"),
         "{e}"
@@ -324,18 +245,12 @@ fn empty_factor_cell_names_its_line() {
 
 #[test]
 fn nominal_sn_without_replicates_is_a_clear_error() {
-    let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "t6.csv", TABLE6);
-    let out = run(&[
+    let out = run_on(
+        "t6.csv",
+        TABLE6,
         "range",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material",
-        "--sn",
-        "nominal1",
-    ]);
+        "--response eta_deg --factors nose,material --sn nominal1",
+    );
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("replicates"), "{}", stderr(&out));
 }
@@ -367,18 +282,19 @@ fn audit_lists_the_papers_wrong_sums() {
          velocity_m_s,I,sum,179\nvelocity_m_s,II,sum,183\nvelocity_m_s,III,sum,190\n\
          nose,II,mean,59.6\nnose,,range,10.3\n",
     );
-    let out = run(&[
-        "audit",
-        f.to_str().unwrap(),
-        "--response",
-        "eta_deg",
-        "--factors",
-        "nose,material,velocity_m_s",
-        "--published",
-        p.to_str().unwrap(),
-        "--format",
-        "json",
-    ]);
+    let out = run_split(
+        &[
+            "audit",
+            f.to_str().unwrap(),
+            "--response",
+            "eta_deg",
+            "--factors",
+            "nose,material,velocity_m_s",
+            "--published",
+            p.to_str().unwrap(),
+        ],
+        "--format json",
+    );
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     // Wrong: material 172, 181 (169, 184); velocity 179, 183, 190 (186, 179, 187); nose mean
@@ -748,18 +664,10 @@ fn diagnostics_match_statsmodels() {
 #[test]
 fn regression_weights_vif_and_lack_of_fit_match_statsmodels() {
     let f = data("regress_lof.csv");
-    let v = json(&run(&[
-        "regress",
-        &f,
-        "--y",
-        "y",
-        "--x",
-        "x",
-        "--weights",
-        "w",
-        "--format",
-        "json",
-    ]));
+    let v = json(&run_split(
+        &["regress", &f],
+        "--y y --x x --weights w --format json",
+    ));
     // wls("y ~ x", weights=w).
     assert!(agree(
         &v["coefficients"][0]["estimate"],
@@ -841,19 +749,20 @@ fn velocity_covariate_binary_fit_matches_statsmodels() {
         ),
     ];
     for (link, est, se, dev, at, hl, term_ci) in cases {
-        let v = json(&run(&[
-            "critical-angle",
-            "--data",
-            &f,
-            "--covariate",
-            "velocity_m_s",
-            "--at",
-            "velocity_m_s=900",
-            "--link",
-            link,
-            "--format",
-            "json",
-        ]));
+        let v = json(&run_split(
+            &[
+                "critical-angle",
+                "--data",
+                &f,
+                "--covariate",
+                "velocity_m_s",
+                "--at",
+                "velocity_m_s=900",
+                "--link",
+                link,
+            ],
+            "--format json",
+        ));
         let g = &v[0];
         assert_eq!(g["ci_method"], "profile likelihood");
         for j in 0..3 {
@@ -927,19 +836,20 @@ fn firth_fit_of_separated_shots_has_profile_penalised_intervals() {
         ),
     ];
     for (link, est, se, term_ci, at) in cases {
-        let out = run(&[
-            "critical-angle",
-            "--data",
-            &f,
-            "--covariate",
-            "velocity_m_s",
-            "--at",
-            "velocity_m_s=900",
-            "--link",
-            link,
-            "--format",
-            "json",
-        ]);
+        let out = run_split(
+            &[
+                "critical-angle",
+                "--data",
+                &f,
+                "--covariate",
+                "velocity_m_s",
+                "--at",
+                "velocity_m_s=900",
+                "--link",
+                link,
+            ],
+            "--format json",
+        );
         let v = json(&out);
         let g = &v[0];
         assert_eq!(g["method"], "firth", "{link}");

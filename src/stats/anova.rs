@@ -1053,20 +1053,11 @@ impl AnovaTable {
 mod tests {
     use super::*;
 
-    /// Table 6 of the paper: L9(3^4) with nose, material, velocity in columns 1-3.
+    /// Table 6 of the paper: L9(3^4) with nose, material, velocity in columns 1-3 (the shared
+    /// fixture, its results as a vector).
     fn table6() -> (Vec<FactorColumn>, Vec<f64>) {
-        let a = ["1", "1", "1", "2", "2", "2", "3", "3", "3"];
-        let b = ["1", "2", "3", "1", "2", "3", "1", "2", "3"];
-        let c = ["1", "2", "3", "2", "3", "1", "3", "1", "2"];
-        let y = vec![51.0, 57.0, 63.0, 53.0, 59.0, 67.0, 65.0, 68.0, 69.0];
-        (
-            vec![
-                FactorColumn::from_labels("nose", a),
-                FactorColumn::from_labels("material", b),
-                FactorColumn::from_labels("velocity", c),
-            ],
-            y,
-        )
+        let (f, y) = crate::stats::fixtures::table6_l9();
+        (f, y.to_vec())
     }
 
     fn close(a: f64, b: f64) -> bool {
