@@ -14,17 +14,19 @@ tests/stats_cli.rs): `critical-angle --data SHOTS --covariate velocity_m_s --at 
    probit and cloglog links; the profile penalised-likelihood intervals (logistf's) of each
    coefficient and of x_50 at 900 m/s by constrained maximisation and brentq.
 
-Run:  pip install statsmodels scipy && python3 scripts/statsmodels_profile.py [--firth-only [LINK...]]
+Run:  pip install statsmodels scipy && python3 scripts/statsmodels_profile.py [--firth-only [LINK...] [FILE.csv...]]
 (statsmodels 0.15, scipy 1.17; the Firth part takes minutes: nested optimisations.)
 """
 import json
 import pathlib
+import warnings
 
 import numpy as np
 import pandas as pd
 import statsmodels.api as sm
 from scipy import optimize, special, stats
 
+warnings.filterwarnings("ignore", category=RuntimeWarning)  # exp overflow in far tails: w = 0
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CRIT = stats.chi2.ppf(0.95, 1)
 LINKS = {"logit": sm.families.links.Logit(), "probit": sm.families.links.Probit(),
@@ -104,24 +106,93 @@ def penalised(link, X, y, b):
     return value if np.isfinite(value) else -np.inf
 
 
-def maximise(fun, start):
-    r = optimize.minimize(lambda t: -fun(t), start, method="BFGS", options={"gtol": 1e-11, "maxiter": 10000})
-    r = optimize.minimize(lambda t: -fun(t), r.x, method="Powell", options={"xtol": 1e-12, "ftol": 1e-15})
+def penalised_gradient(link, X, y, b):
+    """The gradient of the penalised likelihood: X'(dl/deta + h (d ln w / d eta) / 2), h the
+    leverages of X'WX; dl/deta and d ln w / d eta by central differences in eta (1-D, h = 1e-6)."""
+    eta = X @ b
+    d = 1e-6 * (1 + np.abs(eta))
+
+    def ll_terms(e):
+        if link == "logit":
+            return y * e - np.logaddexp(0.0, e)
+        if link == "probit":
+            return stats.norm.logcdf(np.where(y > 0, e, -e))
+        u = np.exp(e)
+        return np.where(y > 0, np.log(-np.expm1(-u)), -u)
+    dl = (ll_terms(eta + d) - ll_terms(eta - d)) / (2 * d)
+    w = loglik_weight(link, eta, y)[1]
+    dlogw = (np.log(loglik_weight(link, eta + d, y)[1]) - np.log(loglik_weight(link, eta - d, y)[1])) / (2 * d)
+    info = X.T @ (w[:, None] * X)
+    h = w * np.einsum("ij,jk,ik->i", X, np.linalg.inv(info), X)
+    return X.T @ (dl + 0.5 * h * dlogw)
+
+
+def newton_maximise(fun, grad, start):
+    """scipy's trust-region Newton (trust-exact) on -fun, the Hessian by central differences
+    of the gradient."""
+    def hess(t):
+        q = len(t)
+        H = np.zeros((q, q))
+        for k in range(q):
+            e = np.zeros(q)
+            e[k] = 1e-5 * (1 + abs(t[k]))
+            H[:, k] = (grad(t + e) - grad(t - e)) / (2 * e[k])
+        return -(H + H.T) / 2
+    r = optimize.minimize(lambda t: -fun(t), start, jac=lambda t: -grad(t), hess=hess,
+                          method="trust-exact", options={"gtol": 1e-10, "maxiter": 2000})
     return r.x, -r.fun
 
 
-def firth_case(link):
-    x, v, y = read("shots_separated.csv")
+def robust_maximise(fun, grad, starts, polish=False):
+    """The best of trust-region Newton runs from several starts; with polish (or where Newton
+    fails), each is also restarted by Nelder-Mead (derivative-free, so it walks a flat ridge
+    without trusting a gradient), BFGS and Powell until the value stops rising by 1e-13 (at
+    most 5 rounds)."""
+    best = (None, -np.inf)
+    for s0 in starts:
+        if not np.isfinite(fun(s0)):
+            continue
+        try:
+            x, v = newton_maximise(fun, grad, np.asarray(s0, float))
+            ok = np.isfinite(v) and np.all(np.isfinite(grad(x)))
+        except ValueError:  # a Hessian with a weight that underflowed to 0
+            ok = False
+        if not ok:
+            x, v = np.asarray(s0, float), fun(s0)
+        for _ in range(5 if polish or not ok else 0):
+            before = v
+            for method, opts in (("Nelder-Mead", {"xatol": 1e-12, "fatol": 1e-15, "maxiter": 40000,
+                                                  "adaptive": True}),
+                                 ("BFGS", {"gtol": 1e-11, "maxiter": 10000}),
+                                 ("Powell", {"xtol": 1e-12, "ftol": 1e-15})):
+                r = optimize.minimize(lambda t: -fun(t), x, method=method, options=opts)
+                if np.isfinite(r.fun) and -r.fun >= v:
+                    x, v = r.x, -r.fun
+            if v - before <= 1e-13 * max(1.0, abs(v)):
+                break
+        if v > best[1]:
+            best = (x, v)
+    return best
+
+
+def firth_case(link, name="shots_separated.csv"):
+    x, v, y = read(name)
     # Centred and scaled columns for the optimiser (the estimate is mapped back).
     mx, sx, mv, sv = x.mean(), x.std(ddof=1), v.mean(), v.std(ddof=1)
     Xs = np.column_stack([np.ones_like(x), (x - mx) / sx, (v - mv) / sv])
     T = np.array([[1, -mx / sx, -mv / sv], [0, 1 / sx, 0], [0, 0, 1 / sv]])
-    bs, lmax = maximise(lambda b: penalised(link, Xs, y, b), np.zeros(3))
+    fun = lambda b: penalised(link, Xs, y, b)
+    grad = lambda b: penalised_gradient(link, Xs, y, b)
+    # Starts along the ray through the first maximum: the cloglog penalised likelihood has two
+    # local maxima along the separating direction.
+    b1, _ = robust_maximise(fun, grad, [np.zeros(3)], polish=True)
+    bs, lmax = robust_maximise(fun, grad, [b1] + [f * b1 for f in (0.5, 1.5, 2, 3)], polish=True)
     b = T @ bs
     eta = ETA50[link]
     x50 = (eta - b[0] - b[2] * 900) / b[1]
+    solved = {}  # profile -> {t: the constrained maximiser}, for warm starts along it
 
-    def constrained(u, t):  # max of the penalised likelihood with u' beta = t (original scale)
+    def constrained(u, t, polish=False):  # max of the penalised likelihood with u' beta = t
         r = T.T @ u
         k = int(np.argmax(np.abs(r)))
         free = [j for j in range(3) if j != k]
@@ -131,16 +202,29 @@ def firth_case(link):
             bb[free] = th
             bb[k] = (t - r[free] @ th) / r[k]
             return bb
-        th, val = maximise(lambda th: penalised(link, Xs, y, full(th)), bs[free])
+        key = tuple(u)
+        near = sorted(solved.get(key, {}).items(), key=lambda kv: abs(kv[0] - t))[:2]
+        starts = [bs[free], np.zeros(2)] + [th for _, th in near]
+        along = r @ bs
+        if along != 0 and t / along > 0:
+            starts += [f * t / along * bs[free] for f in (0.5, 1, 2)]
+        # The gradient in the free coordinates: d beta / d theta = e_free - r_free / r_k e_k.
+        basis = np.zeros((3, 2))
+        for c, j in enumerate(free):
+            basis[j, c] = 1
+            basis[k, c] = -r[j] / r[k]
+        th, val = robust_maximise(lambda th: fun(full(th)), lambda th: basis.T @ grad(full(th)),
+                                  starts, polish)
+        solved.setdefault(key, {})[t] = th
         return val
 
-    def prof_term(j, t):
+    def prof_term(j, t, polish=False):
         u = np.zeros(3)
         u[j] = 1
-        return 2 * (lmax - constrained(u, t)) - CRIT
+        return 2 * (lmax - constrained(u, t, polish)) - CRIT
 
-    def prof_x(xc):
-        return 2 * (lmax - constrained(np.array([1.0, xc, 900.0]), eta)) - CRIT
+    def prof_x(xc, polish=False):
+        return 2 * (lmax - constrained(np.array([1.0, xc, 900.0]), eta, polish)) - CRIT
 
     # The Fisher information's inverse (logistf's standard errors) on the original scale.
     w = loglik_weight(link, Xs @ bs, y)[1]
@@ -149,12 +233,18 @@ def firth_case(link):
     terms = [[root(lambda t: prof_term(j, t), b[j], 0.5 * se[j], -1),
               root(lambda t: prof_term(j, t), b[j], 0.5 * se[j], 1)] for j in range(3)]
     ci = [root(prof_x, x50, 0.05 * sx, -1), root(prof_x, x50, 0.05 * sx, 1)]
+    # Check: at every end the Nelder-Mead/BFGS/Powell polish finds no higher constrained
+    # maximum (the statistic there stays at chi2_1(0.95) to the digits given).
+    check = [[None if e is None else prof_term(j, e, True) for e in ends] for j, ends in enumerate(terms)]
+    check.append([None if e is None else prof_x(e, True) for e in ci])
     return {"params": b.tolist(), "bse": se.tolist(), "penalised_llf": lmax, "term_ci": terms,
-            "x50_900": float(x50), "x50_ci": ci}
+            "x50_900": float(x50), "x50_ci": ci, "polished_excess_at_ends": check}
 
 
 import sys
 if "--firth-only" not in sys.argv:
     print(json.dumps({"mle": {k: mle_case(k) for k in LINKS}}, indent=1), flush=True)
 links = [a for a in sys.argv[1:] if a in LINKS] or list(LINKS)
-print(json.dumps({"firth": {k: firth_case(k) for k in links}}, indent=1))
+names = [a for a in sys.argv[1:] if a.endswith(".csv")] or ["shots_separated.csv", "shots_quasi_separated.csv"]
+for name in names:
+    print(json.dumps({"firth": {name: {k: firth_case(k, name) for k in links}}}, indent=1), flush=True)

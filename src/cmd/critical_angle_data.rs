@@ -14,7 +14,8 @@
 //! or `profile penalised likelihood` under Firth), `terms: [{term, estimate, std_error, ci_low,
 //! ci_high}]`, `deviance`, `hosmer_lemeshow` and `at: [{velocity_m_s, critical_obliquity_deg,
 //! ci_low, ci_high}]` (95 % profile intervals, Fieller-type: the likelihood-ratio test of each
-//! candidate angle; an end is null when open).
+//! candidate angle; an end is null when open, and the term or point then gains `ci_notes`
+//! saying why: open out to the search's limit, or not evaluable).
 //! JSON: an array with one object per group: the `--by` columns, `critical_obliquity_deg`,
 //! `ci_low`, `ci_high` (95 % profile likelihood; null when open), `n`, `n_ricochet`, `status`,
 //! `p10_deg`/`p90_deg`, and, when no estimate exists, `bracket` = [highest obliquity without
@@ -381,6 +382,9 @@ fn covariate_json(
             o.insert("critical_obliquity_deg".into(), json!(a.critical));
             o.insert("ci_low".into(), json!(a.ci_low));
             o.insert("ci_high".into(), json!(a.ci_high));
+            if !a.ci_notes.is_empty() {
+                o.insert("ci_notes".into(), json!(a.ci_notes));
+            }
             Value::Object(o)
         })
         .collect();

@@ -51,6 +51,9 @@ pub struct Term {
     pub ci_low: Option<f64>,
     /// Upper end of its 95 % profile interval (null when open).
     pub ci_high: Option<f64>,
+    /// Why an end is null (open within the search's limit, or not found); absent otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub ci_notes: Vec<String>,
 }
 
 /// Confidence level of the coefficients' intervals.
@@ -105,6 +108,8 @@ pub struct AtPoint {
     pub ci_low: Option<f64>,
     /// Upper bound (null when open).
     pub ci_high: Option<f64>,
+    /// Why a bound is null (open within the search's limit, or not found).
+    pub ci_notes: Vec<String>,
 }
 
 /// Parses `--at NAME=v1,v2` settings into points, one value per covariate each: with one
@@ -328,8 +333,52 @@ struct Maximum {
     converged: bool,
 }
 
-/// Newton iterations (Fisher scoring for the penalised likelihood) on the subspace's free
-/// coordinates from `theta`, halving a step until the objective does not fall.
+/// The Hessian of the penalised likelihood in the free coordinates at `beta`: central
+/// differences of its analytic gradient (the penalty's second derivatives are not written out),
+/// symmetrised; None when the objective is not defined at a neighbour.
+fn penalised_hessian(pr: &Problem, s: &Subspace, theta: &DVector<f64>) -> Option<DMatrix<f64>> {
+    let q = theta.len();
+    let mut h = DMatrix::zeros(q, q);
+    for k in 0..q {
+        let step = 1e-5 * (1.0 + theta[k].abs());
+        let mut up = theta.clone();
+        up[k] += step;
+        let mut down = theta.clone();
+        down[k] -= step;
+        let gu = s.basis.tr_mul(&pr.evaluate(&s.point(&up))?.1);
+        let gd = s.basis.tr_mul(&pr.evaluate(&s.point(&down))?.1);
+        h.set_column(k, &((gu - gd) / (2.0 * step)));
+    }
+    Some((&h + h.transpose()) * 0.5)
+}
+
+/// The ascent steps to try from `theta`, best first: Newton's on the penalised likelihood's
+/// Hessian when it is negative definite (Firth), then the scoring step `(B'IB)^-1 B'g`
+/// (Newton's itself for the likelihood, whose information is the observed one).
+fn ascent_steps(
+    pr: &Problem,
+    s: &Subspace,
+    theta: &DVector<f64>,
+    g: &DVector<f64>,
+    info: &DMatrix<f64>,
+) -> Vec<DVector<f64>> {
+    let gt = s.basis.tr_mul(g);
+    let mut steps = Vec::new();
+    if pr.objective == Objective::Firth {
+        let newton = penalised_hessian(pr, s, theta)
+            .and_then(|h| (-h).cholesky())
+            .map(|c| c.solve(&gt));
+        steps.extend(newton);
+    }
+    let it = s.basis.tr_mul(info) * &s.basis;
+    steps.extend(it.cholesky().map(|c| c.solve(&gt)));
+    steps
+}
+
+/// Safeguarded Newton on the subspace's free coordinates from `theta` ([`ascent_steps`]), each
+/// step halved until the objective does not fall; converged when the gradient (free
+/// coordinates) is below `1e-8 (1 + |objective|)`, never on a small step alone (a flat ridge
+/// gives small steps far from the maximum).
 fn maximise(pr: &Problem, s: &Subspace, mut theta: DVector<f64>) -> Maximum {
     let mut beta = s.point(&theta);
     let Some((mut l, mut g, mut info)) = pr.evaluate(&beta) else {
@@ -341,43 +390,59 @@ fn maximise(pr: &Problem, s: &Subspace, mut theta: DVector<f64>) -> Maximum {
             converged: false,
         };
     };
-    let done = |beta, value, info, converged| Maximum {
-        beta,
-        value,
-        info,
-        converged,
-    };
-    for _ in 0..200 {
-        let gt = s.basis.tr_mul(&g);
-        let it = s.basis.tr_mul(&info) * &s.basis;
-        let Some(step) = it.cholesky().map(|c| c.solve(&gt)) else {
-            return done(beta, l, info, false);
-        };
-        let mut t = 1.0;
-        let mut improved = false;
-        for _ in 0..40 {
-            let cand_theta = &theta + &step * t;
-            let cand = s.point(&cand_theta);
-            if let Some((lc, gc, ic)) = pr.evaluate(&cand) {
-                if lc.is_finite() && lc >= l - 1e-12 * l.abs().max(1.0) {
-                    let finished =
-                        (lc - l).abs() <= 1e-13 * l.abs().max(1.0) && step.norm() * t < 1e-10;
-                    (theta, beta, l, g, info) = (cand_theta, cand, lc, gc, ic);
-                    improved = true;
-                    if finished {
-                        return done(beta, l, info, true);
-                    }
-                    break;
-                }
-            }
-            t *= 0.5;
+    let small =
+        |g: &DVector<f64>, l: f64, tol: f64| s.basis.tr_mul(g).norm() < tol * (1.0 + l.abs());
+    for _ in 0..500 {
+        if small(&g, l, 1e-12) {
+            break;
         }
-        let gn = s.basis.tr_mul(&g).norm();
-        if !improved || gn < 1e-12 {
-            return done(beta, l, info, gn < 1e-8);
+        let mut improved = false;
+        'steps: for step in ascent_steps(pr, s, &theta, &g, &info) {
+            let mut t = 1.0;
+            for _ in 0..40 {
+                let cand_theta = &theta + &step * t;
+                let cand = s.point(&cand_theta);
+                if let Some((lc, gc, ic)) = pr.evaluate(&cand) {
+                    if lc.is_finite() && lc >= l - 1e-12 * l.abs().max(1.0) {
+                        let stalled =
+                            (lc - l).abs() <= 1e-13 * l.abs().max(1.0) && step.norm() * t < 1e-10;
+                        (theta, beta, l, g, info) = (cand_theta, cand, lc, gc, ic);
+                        improved = !stalled;
+                        break 'steps;
+                    }
+                }
+                t *= 0.5;
+            }
+        }
+        if !improved {
+            break;
         }
     }
-    done(beta, l, info, false)
+    let converged = small(&g, l, 1e-8);
+    Maximum {
+        beta,
+        value: l,
+        info,
+        converged,
+    }
+}
+
+/// The highest of the penalised likelihood's local maxima found from zero and from the first
+/// maximum scaled by 1/2, 3/2, 2 and 3: along the separating direction the penalised likelihood
+/// can have two maxima (cloglog), and Newton from zero stops at the nearer one.
+fn firth_maximum(pr: &Problem) -> Maximum {
+    let whole = Subspace::whole(pr.x.ncols());
+    let first = maximise(pr, &whole, DVector::zeros(pr.x.ncols()));
+    let starts: Vec<DVector<f64>> = [0.5, 1.5, 2.0, 3.0]
+        .iter()
+        .map(|f| &first.beta * *f)
+        .collect();
+    let floor = first.value;
+    starts
+        .into_iter()
+        .map(|start| maximise(pr, &whole, start))
+        .filter(|m| m.converged && m.value > floor)
+        .fold(first, |a, b| if b.value > a.value { b } else { a })
 }
 
 /// Fits `P(event) = F(b0 + b1 x + c'z)`; `covariates` are (name, values) columns.
@@ -436,7 +501,7 @@ pub fn fit(
     let mut method = "maximum likelihood";
     if !best.converged || slope_max > 25.0 || best.value > -1e-6 * n as f64 {
         problem.objective = Objective::Firth;
-        best = maximise(&problem, &Subspace::whole(p), DVector::zeros(p));
+        best = firth_maximum(&problem);
         if !best.converged {
             return Err(StatsError::invalid(
                 "Firth's penalised fit did not converge",
@@ -491,13 +556,14 @@ pub fn fit(
         .enumerate()
         .map(|(j, nm)| {
             let std_error = cov[(j, j)].sqrt();
-            let (ci_low, ci_high) = out.profile.term_interval(j, beta[j], std_error, LEVEL);
+            let (low, high) = out.profile.term_interval(j, beta[j], std_error, LEVEL);
             Term {
                 term: nm.clone(),
                 estimate: beta[j],
                 std_error,
-                ci_low,
-                ci_high,
+                ci_low: low.value(),
+                ci_high: high.value(),
+                ci_notes: notes(low, high),
             }
         })
         .collect();
@@ -547,7 +613,8 @@ impl BinomialFit {
         if let Some(xp) = a.critical {
             let step = 0.05 * self.profile.stimulus_scale();
             let eta = self.link.quantile_eta(prob);
-            (a.ci_low, a.ci_high) = self.profile.critical_interval(eta, z, xp, step, level);
+            let (low, high) = self.profile.critical_interval(eta, z, xp, step, level);
+            (a.ci_low, a.ci_high, a.ci_notes) = (low.value(), high.value(), notes(low, high));
         }
         a
     }
@@ -562,6 +629,7 @@ impl BinomialFit {
             critical: None,
             ci_low: None,
             ci_high: None,
+            ci_notes: Vec::new(),
         };
         if z.len() + 2 != p || b[1] <= 0.0 {
             return none;
@@ -586,8 +654,17 @@ impl BinomialFit {
             critical: Some(xp),
             ci_low: Some(xp - half),
             ci_high: Some(xp + half),
+            ci_notes: Vec::new(),
         }
     }
+}
+
+/// The notes of a profile interval's two ends (module docs).
+fn notes(low: profile::End, high: profile::End) -> Vec<String> {
+    [low.note("lower"), high.note("upper")]
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 #[cfg(test)]
