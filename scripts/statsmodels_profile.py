@@ -14,7 +14,13 @@ tests/stats_cli.rs): `critical-angle --data SHOTS --covariate velocity_m_s --at 
    probit and cloglog links; the profile penalised-likelihood intervals (logistf's) of each
    coefficient and of x_50 at 900 m/s by constrained maximisation and brentq.
 
+3. `--check FILE.csv LINK` with ricochet's JSON on stdin: each reported end of the Firth fit
+   checked on this script's own penalised profile (trust-region Newton from many starts,
+   polished by Nelder-Mead, BFGS and Powell), and moved by one Newton step on it.
+
 Run:  pip install statsmodels scipy && python3 scripts/statsmodels_profile.py [--firth-only [LINK...] [FILE.csv...]]
+      ricochet critical-angle --data tests/data/F.csv --covariate velocity_m_s --at velocity_m_s=900 \
+        --link L --format json | python3 scripts/statsmodels_profile.py --check F.csv L
 (statsmodels 0.15, scipy 1.17; the Firth part takes minutes: nested optimisations.)
 """
 import json
@@ -241,7 +247,69 @@ def firth_case(link, name="shots_separated.csv"):
             "x50_900": float(x50), "x50_ci": ci, "polished_excess_at_ends": check}
 
 
+def check_ends(name, link, fit):
+    """ricochet's Firth fit of `name` (its JSON group `fit`) checked end by end: the penalised
+    maximum found here from many starts, and at every reported end the likelihood-ratio
+    statistic (constrained maximum from many starts, polished) and its slope by central
+    differences; the end here is the reported one moved by one Newton step on this script's
+    own profile, t - (LR(t) - chi2) / LR'(t)."""
+    x, v, y = read(name)
+    mx, sx, mv, sv = x.mean(), x.std(ddof=1), v.mean(), v.std(ddof=1)
+    Xs = np.column_stack([np.ones_like(x), (x - mx) / sx, (v - mv) / sv])
+    T = np.array([[1, -mx / sx, -mv / sv], [0, 1 / sx, 0], [0, 0, 1 / sv]])
+    fun = lambda b: penalised(link, Xs, y, b)
+    grad = lambda b: penalised_gradient(link, Xs, y, b)
+    b1, _ = robust_maximise(fun, grad, [np.zeros(3)], polish=True)
+    bs, lmax = robust_maximise(fun, grad, [b1] + [f * b1 for f in (0.5, 1.5, 2, 3)], polish=True)
+    b = T @ bs
+
+    def constrained(u, t):
+        r = T.T @ u
+        k = int(np.argmax(np.abs(r)))
+        free = [j for j in range(3) if j != k]
+        basis = np.zeros((3, 2))
+        for c, j in enumerate(free):
+            basis[j, c] = 1
+            basis[k, c] = -r[j] / r[k]
+        full = lambda th: basis @ th + np.eye(3)[k] * t / r[k]
+        along = r @ bs
+        starts = [bs[free], np.zeros(2)]
+        if along != 0 and t / along > 0:
+            starts += [f * t / along * bs[free] for f in (1, 2)]
+        return robust_maximise(lambda th: fun(full(th)), lambda th: basis.T @ grad(full(th)),
+                               starts, polish=True)[1]
+
+    def end(u_of, t):
+        lr = lambda s: 2 * (lmax - constrained(*u_of(s)))
+        h = 1e-5 * max(1.0, abs(t))
+        value, slope = lr(t), (lr(t + h) - lr(t - h)) / (2 * h)
+        return {"reported": t, "lr": value, "slope": slope, "end": t - (value - CRIT) / slope}
+
+    w = loglik_weight(link, Xs @ bs, y)[1]
+    se = np.sqrt(np.diag(T @ np.linalg.inv(Xs.T @ (w[:, None] * Xs)) @ T.T))
+    out = {"params": b.tolist(), "bse": se.tolist(), "penalised_llf_scaled": lmax, "terms": [],
+           "at": []}
+    for j, term in enumerate(fit["terms"]):
+        u = np.eye(3)[j]
+        out["terms"].append([None if term[e] is None else end(lambda s: (u, s), term[e])
+                             for e in ("ci_low", "ci_high")])
+    eta = ETA50[link]
+    for a in fit["at"]:
+        vz = a["velocity_m_s"]
+        out["at"].append({"critical": float((eta - b[0] - b[2] * vz) / b[1]), "ends": [
+            None if a[e] is None else end(lambda s: (np.array([1.0, s, vz]), eta), a[e])
+            for e in ("ci_low", "ci_high")]})
+    return out
+
+
 import sys
+if "--check" in sys.argv:
+    # ricochet critical-angle --data tests/data/F.csv --covariate velocity_m_s \
+    #   --at velocity_m_s=900 --link L --format json | statsmodels_profile.py --check F.csv L
+    i = sys.argv.index("--check")
+    fit = json.load(sys.stdin)[0]
+    print(json.dumps(check_ends(sys.argv[i + 1], sys.argv[i + 2], fit), indent=1))
+    sys.exit(0)
 if "--firth-only" not in sys.argv:
     print(json.dumps({"mle": {k: mle_case(k) for k in LINKS}}, indent=1), flush=True)
 links = [a for a in sys.argv[1:] if a in LINKS] or list(LINKS)
