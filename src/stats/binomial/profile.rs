@@ -114,7 +114,11 @@ impl Profile {
             .collect();
         if !found.iter().any(|m| m.converged) {
             // Far from the estimate the curve may saturate: start again from flat slopes.
-            found.push(maximise(&self.problem, &s, DVector::zeros(self.estimate.len() - 1)));
+            found.push(maximise(
+                &self.problem,
+                &s,
+                DVector::zeros(self.estimate.len() - 1),
+            ));
         }
         let best = found
             .into_iter()
