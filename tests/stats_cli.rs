@@ -867,12 +867,12 @@ fn firth_fit_of_separated_shots_has_profile_penalised_intervals() {
     // interval is symmetric about 59. The cloglog penalised likelihood has two maxima along the
     // separating direction (4.5375 at slope 0.655, 4.7343 at 1.193, scanned by the script's
     // optimiser): the estimate is the higher.
-    check_firth("shots_separated.csv", &SEPARATED);
+    check_firth("shots_separated.csv", SEPARATED);
 }
 
 #[test]
 fn firth_fit_of_quasi_separated_shots_has_profile_penalised_intervals() {
     // tests/data/shots_quasi_separated.csv: the same with a ricochet and a penetration on the
     // separating line at 900 m/s (quasi-complete separation); still symmetric, x50 = 59.
-    check_firth("shots_quasi_separated.csv", &QUASI_SEPARATED);
+    check_firth("shots_quasi_separated.csv", QUASI_SEPARATED);
 }
