@@ -136,7 +136,7 @@ fn logistic(eta: f64) -> f64 {
 }
 
 /// `ln Phi(z)` and the inverse Mills ratio `phi(z) / Phi(z)`, accurate in the far left tail.
-fn log_phi_and_mills(z: f64) -> (f64, f64) {
+pub fn log_phi_and_mills(z: f64) -> (f64, f64) {
     let ln_pdf = -0.5 * z * z - 0.5 * (2.0 * std::f64::consts::PI).ln();
     if z > -30.0 {
         let cdf = 0.5 * erfc(-z / std::f64::consts::SQRT_2);

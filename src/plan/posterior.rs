@@ -25,7 +25,6 @@
 
 use crate::data::binary::Link;
 use serde::Serialize;
-use statrs::function::erf::erfc;
 use std::sync::OnceLock;
 
 mod running;
@@ -144,17 +143,7 @@ fn exact_terms(link: Link, z: f64) -> [f64; 3] {
         // Cloglog never reaches the posterior (plan::symmetric_link refuses it at the
         // front-ends); it is given probit's curve rather than a panic.
         Link::Probit | Link::Cloglog => {
-            let ln_pdf = -0.5 * z * z - 0.5 * (2.0 * std::f64::consts::PI).ln();
-            let (ln_cdf, mills) = if z > -30.0 {
-                let cdf = 0.5 * erfc(-z / std::f64::consts::SQRT_2);
-                (cdf.ln(), (ln_pdf - cdf.ln()).exp())
-            } else {
-                // Phi(-t) / phi(t) = (1/t)(1 - 1/t^2 + 3/t^4 - 15/t^6 + ...), t = -z.
-                let t = -z;
-                let t2 = t * t;
-                let r = (1.0 - 1.0 / t2 + 3.0 / (t2 * t2) - 15.0 / (t2 * t2 * t2)) / t;
-                (ln_pdf + r.ln(), 1.0 / r)
-            };
+            let (ln_cdf, mills) = crate::data::binary::log_phi_and_mills(z);
             [ln_cdf, mills, -mills * (z + mills)]
         }
     }
