@@ -190,16 +190,23 @@ fn plan_cmd(p: PlanArgs) -> CmdResult {
                 );
             }
             for (x, y, c) in &assignment.interactions {
+                let name = format!("{}:{}", name_of(*x), name_of(*y));
+                if c.is_empty() {
+                    // A full factorial or a fraction: the effect is a contrast of the runs, not
+                    // a column of an array.
+                    println!("  {name:<20} estimated from the runs (no column of its own)");
+                } else {
+                    println!("  {name:<20} columns {:?}", cols1(c));
+                }
+            }
+            if assignment.error_columns.is_empty() {
+                println!("  error columns        none (error from replicates only)");
+            } else {
                 println!(
-                    "  {:<20} columns {:?}",
-                    format!("{}:{}", name_of(*x), name_of(*y)),
-                    cols1(c)
+                    "  error columns        {:?}",
+                    cols1(&assignment.error_columns)
                 );
             }
-            println!(
-                "  error columns        {:?}",
-                cols1(&assignment.error_columns)
-            );
             println!("designs that fit (runs, balanced, effects clear, D-efficiency):");
             for c in &choice.candidates {
                 println!(
