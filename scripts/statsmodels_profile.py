@@ -181,18 +181,24 @@ def robust_maximise(fun, grad, starts, polish=False):
     return best
 
 
-def firth_case(link, name="shots_separated.csv"):
+def scaled_firth_fit(link, name):
+    """The Firth fit of `name` on centred and scaled columns (the estimate is mapped back by T):
+    the data, the scaled design Xs, T, the penalised likelihood and its gradient, and the
+    maximum found from starts along the ray through the first maximum (the cloglog penalised
+    likelihood has two local maxima along the separating direction)."""
     x, v, y = read(name)
-    # Centred and scaled columns for the optimiser (the estimate is mapped back).
     mx, sx, mv, sv = x.mean(), x.std(ddof=1), v.mean(), v.std(ddof=1)
     Xs = np.column_stack([np.ones_like(x), (x - mx) / sx, (v - mv) / sv])
     T = np.array([[1, -mx / sx, -mv / sv], [0, 1 / sx, 0], [0, 0, 1 / sv]])
     fun = lambda b: penalised(link, Xs, y, b)
     grad = lambda b: penalised_gradient(link, Xs, y, b)
-    # Starts along the ray through the first maximum: the cloglog penalised likelihood has two
-    # local maxima along the separating direction.
     b1, _ = robust_maximise(fun, grad, [np.zeros(3)], polish=True)
     bs, lmax = robust_maximise(fun, grad, [b1] + [f * b1 for f in (0.5, 1.5, 2, 3)], polish=True)
+    return x, v, y, Xs, T, fun, grad, bs, lmax
+
+
+def firth_case(link, name="shots_separated.csv"):
+    x, v, y, Xs, T, fun, grad, bs, lmax = scaled_firth_fit(link, name)
     b = T @ bs
     eta = ETA50[link]
     x50 = (eta - b[0] - b[2] * 900) / b[1]
@@ -238,7 +244,7 @@ def firth_case(link, name="shots_separated.csv"):
     se = np.sqrt(np.diag(cov))
     terms = [[root(lambda t: prof_term(j, t), b[j], 0.5 * se[j], -1),
               root(lambda t: prof_term(j, t), b[j], 0.5 * se[j], 1)] for j in range(3)]
-    ci = [root(prof_x, x50, 0.05 * sx, -1), root(prof_x, x50, 0.05 * sx, 1)]
+    ci = [root(prof_x, x50, 0.05 * x.std(ddof=1), -1), root(prof_x, x50, 0.05 * x.std(ddof=1), 1)]
     # Check: at every end the Nelder-Mead/BFGS/Powell polish finds no higher constrained
     # maximum (the statistic there stays at chi2_1(0.95) to the digits given).
     check = [[None if e is None else prof_term(j, e, True) for e in ends] for j, ends in enumerate(terms)]
@@ -253,14 +259,7 @@ def check_ends(name, link, fit):
     statistic (constrained maximum from many starts, polished) and its slope by central
     differences; the end here is the reported one moved by one Newton step on this script's
     own profile, t - (LR(t) - chi2) / LR'(t)."""
-    x, v, y = read(name)
-    mx, sx, mv, sv = x.mean(), x.std(ddof=1), v.mean(), v.std(ddof=1)
-    Xs = np.column_stack([np.ones_like(x), (x - mx) / sx, (v - mv) / sv])
-    T = np.array([[1, -mx / sx, -mv / sv], [0, 1 / sx, 0], [0, 0, 1 / sv]])
-    fun = lambda b: penalised(link, Xs, y, b)
-    grad = lambda b: penalised_gradient(link, Xs, y, b)
-    b1, _ = robust_maximise(fun, grad, [np.zeros(3)], polish=True)
-    bs, lmax = robust_maximise(fun, grad, [b1] + [f * b1 for f in (0.5, 1.5, 2, 3)], polish=True)
+    x, v, y, Xs, T, fun, grad, bs, lmax = scaled_firth_fit(link, name)
     b = T @ bs
 
     def constrained(u, t):
