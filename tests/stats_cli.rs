@@ -800,17 +800,33 @@ type FirthCase = (
 // trust-region Newton from several starts and polished by Nelder-Mead, BFGS and Powell), the
 // ends its own profile's root found by one Newton step from ricochet's end (LR there within
 // 8e-11 of chi2_1(0.95); the step moves no end by more than 4e-13 relative).
-const SEPARATED: &[FirthCase] = &[(
-    "logit",
-    [-112.28448920895752, 1.1840147476007554, 0.04714179900049559],
-    [57.02126904940912, 0.5942036641872975, 0.025877054610504508],
-    [
-        [Some(-417.17255595824497), Some(-32.38110733146054)],
-        [Some(0.34664683972692856), Some(4.11619128751237)],
-        [Some(0.010246901212367753), Some(0.1942172788326125)],
-    ],
-    [59.00000000005652, 57.25872230397465, 60.74127769602535],
-)];
+const SEPARATED: &[FirthCase] = &[
+    (
+        "logit",
+        [-112.28448920895752, 1.1840147476007554, 0.04714179900049559],
+        [57.02126904940912, 0.5942036641872975, 0.025877054610504508],
+        [
+            [Some(-417.17255595824497), Some(-32.38110733146054)],
+            [Some(0.34664683972692856), Some(4.11619128751237)],
+            [Some(0.010246901212367753), Some(0.1942172788326125)],
+        ],
+        [59.00000000005652, 57.25872230397465, 60.74127769602535],
+    ),
+    // cloglog: the higher of the penalised likelihood's two maxima (slope 1.19331; the lower,
+    // at slope 0.655, is where Newton from zero used to stop). The same script, its own ends
+    // within 3.5e-14 relative of ricochet's, LR there within 2.5e-13 of chi2_1(0.95).
+    (
+        "cloglog",
+        [-113.6363370166005, 1.19331243566652, 0.047696443471798876],
+        [59.378884519904474, 0.6185306546516498, 0.02593052408628957],
+        [
+            [Some(-342.40067023989377), Some(-22.783682951273132)],
+            [Some(0.2442261314990097), Some(3.5756414534439944)],
+            [Some(0.006943174084240974), Some(0.1435715349049032)],
+        ],
+        [58.9477012632572, 57.21977364631957, 60.691946824141134],
+    ),
+];
 
 const QUASI_SEPARATED: &[FirthCase] = &[(
     "logit",
