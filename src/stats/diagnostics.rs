@@ -17,6 +17,7 @@ use super::factor::FactorColumn;
 use super::lsmeans::CellFit;
 use super::sum::NeumaierSum;
 use super::{f_p_value, StatsError};
+use crate::data::checks::median;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, Normal};
 use std::collections::HashMap;
@@ -212,15 +213,4 @@ pub fn spread_test(groups: &[Vec<f64>], centre: Centre) -> Option<Test> {
         df: Some([df1, df2]),
         p: f_p_value(f, df1, df2),
     })
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
 }

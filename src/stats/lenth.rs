@@ -6,6 +6,7 @@
 //! ME = t(0.975, m/3) PSE for m contrasts.
 
 use super::{t_quantile, StatsError};
+use crate::data::checks::median;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, Normal};
 
@@ -35,16 +36,6 @@ pub struct Lenth {
     pub points: Vec<HalfNormalPoint>,
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// Lenth's PSE and half-normal coordinates for labelled contrasts (at least two).
 pub fn analyse(contrasts: &[(String, f64)]) -> Result<Lenth, StatsError> {
     let m = contrasts.len();
@@ -55,13 +46,13 @@ pub fn analyse(contrasts: &[(String, f64)]) -> Result<Lenth, StatsError> {
             found: m,
         });
     }
-    let mut abs: Vec<f64> = contrasts.iter().map(|(_, c)| c.abs()).collect();
-    let s0 = 1.5 * median(&mut abs);
-    let mut trimmed: Vec<f64> = abs.iter().copied().filter(|&a| a < 2.5 * s0).collect();
+    let abs: Vec<f64> = contrasts.iter().map(|(_, c)| c.abs()).collect();
+    let s0 = 1.5 * median(&abs);
+    let trimmed: Vec<f64> = abs.iter().copied().filter(|&a| a < 2.5 * s0).collect();
     let pse = if trimmed.is_empty() {
         s0
     } else {
-        1.5 * median(&mut trimmed)
+        1.5 * median(&trimmed)
     };
     let me = t_quantile(0.95, m as f64 / 3.0)? * pse;
     let normal = Normal::new(0.0, 1.0).map_err(|e| StatsError::invalid(e.to_string()))?;
