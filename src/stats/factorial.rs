@@ -78,18 +78,6 @@ pub enum FactorialError {
         /// What the cell needs.
         what: &'static str,
     },
-    /// A response cell that is not a decimal number.
-    #[error("{path}: line {line}: column '{column}': '{value}' is not a number")]
-    NotANumber {
-        /// The file.
-        path: PathBuf,
-        /// Physical line.
-        line: u64,
-        /// Column name.
-        column: String,
-        /// The text found.
-        value: String,
-    },
     /// A number outside what a double holds (overflow, or a non-zero value that underflows).
     #[error("{path}: line {line}: column '{column}': '{value}' is outside the range of double-precision numbers (magnitudes from about 2.2e-308 to 1.8e308, or 0)")]
     OutOfRange {
@@ -355,7 +343,8 @@ pub fn parse_number(
             what: "a number is required",
         });
     }
-    let d = Decimal::parse(s).ok_or_else(|| FactorialError::NotANumber {
+    // A response cell that is not a decimal number: the table reader's own error.
+    let d = Decimal::parse(s).ok_or_else(|| TableError::NotANumber {
         path: path.clone(),
         line,
         column: column.to_string(),
