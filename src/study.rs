@@ -301,6 +301,17 @@ impl Study {
             message: message.into(),
         }
     }
+
+    /// `value`, or the [`StudyError::Invalid`] of [`Study::invalid`] when the key is absent.
+    pub(crate) fn required<'v, T>(
+        &self,
+        value: Option<&'v T>,
+        key: &str,
+        needle: &str,
+        message: &str,
+    ) -> Result<&'v T, StudyError> {
+        value.ok_or_else(|| self.invalid(key, needle, message))
+    }
 }
 
 /// Most worker threads a study runs on (`--jobs`): each holds a stack and a model; 100 000

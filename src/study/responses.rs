@@ -214,13 +214,12 @@ fn from_model(study: &Study, plan: &Plan, quiet: bool) -> Result<Observations, S
 
 fn data_file(study: &Study) -> Result<(PathBuf, Table), StudyError> {
     let r = &study.spec.response;
-    let d = r.data.as_ref().ok_or_else(|| {
-        study.invalid(
-            "response.data",
-            "[response]",
-            "this response source needs `data = \"FILE.csv\"` (relative to the study file)",
-        )
-    })?;
+    let d = study.required(
+        r.data.as_ref(),
+        "response.data",
+        "[response]",
+        "this response source needs `data = \"FILE.csv\"` (relative to the study file)",
+    )?;
     let t = study.read_data("response.data", d)?;
     Ok((study.data_path(d), t))
 }
@@ -320,13 +319,12 @@ fn match_rows(
 
 fn from_column(study: &Study, plan: &Plan) -> Result<Observations, StudyError> {
     let r = &study.spec.response;
-    let col = r.column.as_ref().ok_or_else(|| {
-        study.invalid(
-            "response.column",
-            "[response]",
-            "source = \"column\" needs `column = \"NAME\"`",
-        )
-    })?;
+    let col = study.required(
+        r.column.as_ref(),
+        "response.column",
+        "[response]",
+        "source = \"column\" needs `column = \"NAME\"`",
+    )?;
     let (path, t) = data_file(study)?;
     require_column(study, &path, &t, col, "response.column")?;
     // The one factorial reader's cell rule (stats::factorial): exact decimals, each bad cell
