@@ -573,6 +573,22 @@ pub(crate) fn log_from_text(text: &str, map: &ColumnMap) -> Result<ShotLog, Data
     log_from_table(&t, map)
 }
 
+/// A log from columns, written to `log.parquet` in a new temporary folder (kept alive by the
+/// returned guard), for tests across the module.
+#[cfg(test)]
+pub(crate) fn parquet_log_file(
+    columns: Vec<polars::prelude::Column>,
+) -> (tempfile::TempDir, PathBuf) {
+    let rows = columns.first().map_or(0, |c| c.len());
+    let mut df = polars::prelude::DataFrame::new(rows, columns).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("log.parquet");
+    polars::prelude::ParquetWriter::new(std::fs::File::create(&path).unwrap())
+        .finish(&mut df)
+        .unwrap();
+    (dir, path)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -645,22 +661,13 @@ mod tests {
 
     #[test]
     fn parquet_logs_read_like_csv() {
-        use polars::prelude::{Column, DataFrame, ParquetWriter};
-        let mut df = DataFrame::new(
-            2,
-            vec![
-                Column::new("shot_id".into(), ["A", "B"]),
-                Column::new("spacing_m".into(), [1.0f64, 1.0]),
-                Column::new("interval_us".into(), [Some(1250.0f64), None]),
-                Column::new("nose".into(), ["ogive", "flat"]),
-            ],
-        )
-        .unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("log.parquet");
-        ParquetWriter::new(std::fs::File::create(&path).unwrap())
-            .finish(&mut df)
-            .unwrap();
+        use polars::prelude::Column;
+        let (_dir, path) = parquet_log_file(vec![
+            Column::new("shot_id".into(), ["A", "B"]),
+            Column::new("spacing_m".into(), [1.0f64, 1.0]),
+            Column::new("interval_us".into(), [Some(1250.0f64), None]),
+            Column::new("nose".into(), ["ogive", "flat"]),
+        ]);
         let l = read_log(&path, &ColumnMap::default()).unwrap();
         let Timing::Interval { interval_us, .. } = &l.timing else {
             panic!("expected the interval layout");

@@ -560,21 +560,12 @@ mod tests {
 
     #[test]
     fn a_parquet_log_streams_like_its_csv() {
-        use polars::prelude::{Column, DataFrame, ParquetWriter};
-        let mut df = DataFrame::new(
-            3,
-            vec![
-                Column::new("shot_id".into(), ["A", "B", "A"]),
-                Column::new("spacing_m".into(), [1.0f64, 1.0, 1.0]),
-                Column::new("interval_us".into(), [Some(1250.0f64), None, Some(1000.0)]),
-            ],
-        )
-        .unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("log.parquet");
-        ParquetWriter::new(std::fs::File::create(&path).unwrap())
-            .finish(&mut df)
-            .unwrap();
+        use polars::prelude::Column;
+        let (_dir, path) = crate::data::schema::parquet_log_file(vec![
+            Column::new("shot_id".into(), ["A", "B", "A"]),
+            Column::new("spacing_m".into(), [1.0f64, 1.0, 1.0]),
+            Column::new("interval_us".into(), [Some(1250.0f64), None, Some(1000.0)]),
+        ]);
         let map = ColumnMap::default();
         let whole = process(&read_log(&path, &map).unwrap(), &VelocityOptions::default());
         for chunk in 1..=3 {
