@@ -75,18 +75,13 @@ pub enum PlanCommand {
     Sheet(SheetArgs),
 }
 
-/// The options of one sequential decision, shared by `plan next` and a sequential `plan sheet`.
+/// The options of a sequential test's prior, bracket and stop rule that `plan next`, a
+/// sequential `plan sheet` and `plan compare` share.
 #[derive(Debug, Clone, Args)]
-pub struct DecisionArgs {
+pub struct SequentialArgs {
     /// Model parameter set (TOML) for seeding and the predictive prior (default: the calibrated set).
     #[arg(long)]
     pub params: Option<PathBuf>,
-    /// Low end of the guessed bracket of the critical angle, deg.
-    #[arg(long, allow_hyphen_values = true)]
-    pub low: Option<f64>,
-    /// High end of the guessed bracket, deg.
-    #[arg(long, allow_hyphen_values = true)]
-    pub high: Option<f64>,
     /// Guess of the response curve's spread (sigma), deg; also the Bruceton step and the centre
     /// of the weak prior on sigma.
     #[arg(long, default_value_t = 3.0)]
@@ -94,7 +89,8 @@ pub struct DecisionArgs {
     /// Half-width of the model-seeded bracket, deg.
     #[arg(long, default_value_t = seed::DEFAULT_PRIOR_WIDTH_DEG)]
     pub prior_width_deg: f64,
-    /// Sd of the Bayesian design's prior, deg, replacing the model's predictive sd (default: the
+    /// Sd of the model's predictive distribution, deg: the Bayesian design's prior (and, in
+    /// `plan compare`, the spread of the truths), replacing the predictive sd (default: the
     /// calibrated prediction's sd when the parameter set has a discrepancy fit, else 3.6, the
     /// default set's RMS error on the paper's Table 1).
     #[arg(long)]
@@ -102,12 +98,48 @@ pub struct DecisionArgs {
     /// Stop when the 95 % interval is within this of the estimate, deg.
     #[arg(long, default_value_t = 2.0)]
     pub target_half_width_deg: f64,
-    /// Stop after this many shots in any case.
-    #[arg(long, default_value_t = 60)]
-    pub max_shots: usize,
     /// Link of the fit.
     #[arg(long, value_enum, default_value_t = Link::Logit)]
     pub link: Link,
+}
+
+impl SequentialArgs {
+    /// The predictive prior these flags name.
+    fn prior(&self) -> Result<ModelPrior, CliError> {
+        let p = ModelPrior::new(self.params.as_deref());
+        match self.prior_sd_deg {
+            Some(sd) => p.with_sd(sd).map_err(plan_err),
+            None => Ok(p),
+        }
+    }
+
+    /// The stop rule at 95 % with this budget and interval.
+    fn stop_rule(&self, max_shots: usize, interval: IntervalMethod) -> Result<StopRule, CliError> {
+        Ok(StopRule {
+            target_half_width: self.target_half_width_deg,
+            level: 0.95,
+            max_shots,
+            link: crate::plan::symmetric_link(self.link).map_err(plan_err)?,
+            interval,
+        })
+    }
+}
+
+/// The options of one sequential decision, shared by `plan next` and a sequential `plan sheet`.
+#[derive(Debug, Clone, Args)]
+pub struct DecisionArgs {
+    /// The prior, bracket and stop-rule options.
+    #[command(flatten)]
+    pub sequential: SequentialArgs,
+    /// Low end of the guessed bracket of the critical angle, deg.
+    #[arg(long, allow_hyphen_values = true)]
+    pub low: Option<f64>,
+    /// High end of the guessed bracket, deg.
+    #[arg(long, allow_hyphen_values = true)]
+    pub high: Option<f64>,
+    /// Stop after this many shots in any case.
+    #[arg(long, default_value_t = 60)]
+    pub max_shots: usize,
     /// Interval of the estimate and the stop rule: bayes (95 % posterior interval, covers at
     /// least 94 % at the stop in `plan compare`) or lr (profile likelihood ratio; undercovers:
     /// a stop on a bracket without overlapping outcomes misses a smooth curve's median).
@@ -173,40 +205,22 @@ pub struct CompareArgs {
     /// the paper's orthogonal array, none chosen by how seeding fares there.
     #[arg(long)]
     pub conditions: Option<String>,
-    /// Model parameter set (TOML).
-    #[arg(long)]
-    pub params: Option<PathBuf>,
-    /// Sd of the model's predictive distribution, deg (the Bayesian design's prior, and the
-    /// spread of the truths), replacing the predictive sd (default: the calibrated prediction's
-    /// sd per condition when the parameter set has a discrepancy fit, else 3.6, the default
-    /// set's RMS error on the paper's Table 1).
-    #[arg(long)]
-    pub prior_sd_deg: Option<f64>,
+    /// The prior, bracket and stop-rule options.
+    #[command(flatten)]
+    pub sequential: SequentialArgs,
     /// Standard deviation of the model's error against the truth, deg (default: the predictive
     /// sd, so that truths are drawn from the predictive distribution).
     #[arg(long)]
     pub model_error_deg: Option<f64>,
-    /// Half-width of the model-seeded bracket of the classical designs, deg.
-    #[arg(long, default_value_t = seed::DEFAULT_PRIOR_WIDTH_DEG)]
-    pub prior_width_deg: f64,
-    /// Sigma guess given to every method, deg.
-    #[arg(long, default_value_t = 3.0)]
-    pub sigma_guess: f64,
     /// Low end of the generic bracket, deg.
     #[arg(long, default_value_t = GENERIC_BRACKET_DEG[0])]
     pub generic_low: f64,
     /// High end of the generic bracket, deg.
     #[arg(long, default_value_t = GENERIC_BRACKET_DEG[1])]
     pub generic_high: f64,
-    /// Target half-width of the 95 % interval, deg.
-    #[arg(long, default_value_t = 2.0)]
-    pub target_half_width_deg: f64,
     /// Shot budget per series.
     #[arg(long, default_value_t = 80)]
     pub max_shots: usize,
-    /// Link of the fit.
-    #[arg(long, value_enum, default_value_t = Link::Logit)]
-    pub link: Link,
     /// Write compare.json, compare.csv and compare.svg into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -297,15 +311,6 @@ pub fn run(args: PlanArgs) -> CmdResult {
     }
 }
 
-/// The predictive prior source of the flags.
-fn prior_source(params: Option<&Path>, sd: Option<f64>) -> Result<ModelPrior, CliError> {
-    let p = ModelPrior::new(params);
-    match sd {
-        Some(sd) => p.with_sd(sd).map_err(plan_err),
-        None => Ok(p),
-    }
-}
-
 /// The request of one decision from the flags.
 fn request<'a>(
     method: Method,
@@ -324,17 +329,11 @@ fn request<'a>(
     Ok(NextRequest {
         method,
         condition,
-        params: a.params.as_deref(),
+        params: a.sequential.params.as_deref(),
         bracket,
-        sigma_guess: a.sigma_guess,
-        prior_width_deg: a.prior_width_deg,
-        rule: StopRule {
-            target_half_width: a.target_half_width_deg,
-            level: 0.95,
-            max_shots: a.max_shots,
-            link: crate::plan::symmetric_link(a.link).map_err(plan_err)?,
-            interval: a.interval,
-        },
+        sigma_guess: a.sequential.sigma_guess,
+        prior_width_deg: a.sequential.prior_width_deg,
+        rule: a.sequential.stop_rule(a.max_shots, a.interval)?,
     })
 }
 
@@ -422,7 +421,7 @@ fn next(a: NextArgs) -> CmdResult {
     for warning in &hist.warnings {
         eprintln!("warning: {warning}");
     }
-    let source = prior_source(a.decision.params.as_deref(), a.decision.prior_sd_deg)?;
+    let source = a.decision.sequential.prior()?;
     let ans = plan_next::next(&req, &source, &hist.shots).map_err(plan_err)?;
     let skipped = json!({
         "no_test": hist.no_test,
@@ -506,7 +505,8 @@ fn scatter_of(a: &CompareArgs, c: &Condition) -> Result<(f64, String), CliError>
         (None, None, None) => Ok((2.0, "default 2 deg".to_string())),
         (None, v, y) => {
             let (v, y) = (v.unwrap_or(0.0), y.unwrap_or(0.0));
-            let s = derived_scatter_deg(c, a.params.as_deref(), v, y).map_err(plan_err)?;
+            let s =
+                derived_scatter_deg(c, a.sequential.params.as_deref(), v, y).map_err(plan_err)?;
             Ok((s, format!("model: velocity sd {v} m/s, yaw sd {y} deg")))
         }
     }
@@ -546,16 +546,10 @@ fn compare_options(
         response: a.response,
         conditions: cases,
         model_error_deg: a.model_error_deg,
-        prior_width_deg: a.prior_width_deg,
-        sigma_guess_deg: a.sigma_guess,
+        prior_width_deg: a.sequential.prior_width_deg,
+        sigma_guess_deg: a.sequential.sigma_guess,
         generic_bracket_deg: [a.generic_low, a.generic_high],
-        rule: StopRule {
-            target_half_width: a.target_half_width_deg,
-            level: 0.95,
-            max_shots: a.max_shots,
-            link: crate::plan::symmetric_link(a.link).map_err(plan_err)?,
-            interval: IntervalMethod::Bayes,
-        },
+        rule: a.sequential.stop_rule(a.max_shots, IntervalMethod::Bayes)?,
         unscreened: a.no_screen,
     };
     Ok((opt, scatter_source, predictives))
@@ -709,11 +703,11 @@ fn print_compare_preamble(a: &CompareArgs, opt: &CompareOptions, doc: &Value, re
     println!(
         "truth = model + N(0, sd^2), sd = {error}; scatter from {}; seeded bracket model +-{} deg (bayes: the predictive prior), generic {}-{} deg, sigma guess {} deg; target +-{} deg at 95 %; {} series per method, start, interval and condition, seed {}{}",
         doc["scatter_source"].as_str().unwrap_or(""),
-        a.prior_width_deg,
+        a.sequential.prior_width_deg,
         a.generic_low,
         a.generic_high,
-        a.sigma_guess,
-        a.target_half_width_deg,
+        a.sequential.sigma_guess,
+        a.sequential.target_half_width_deg,
         a.series,
         a.seed,
         if result.per_condition.len() == 1 { "" } else { "; 'pooled' rows: every series of every condition" }
@@ -750,7 +744,7 @@ fn run_compare(a: CompareArgs) -> CmdResult {
         .map(|t| Condition::parse(t))
         .collect::<Result<_, _>>()
         .map_err(plan_err)?;
-    let source = prior_source(a.params.as_deref(), a.prior_sd_deg)?;
+    let source = a.sequential.prior()?;
     let (opt, scatter_source, predictives) = compare_options(&a, &parsed, &source)?;
     let bar = Progress::new(series_count(&opt) as u64, "plan compare: series", a.quiet);
     let result = compare_with_progress(&opt, &|| bar.inc()).map_err(plan_err)?;
@@ -885,7 +879,7 @@ fn run_sheet(a: SheetArgs) -> CmdResult {
     if let Some(l) = &a.log {
         inputs.push(l);
     }
-    if let Some(p) = &a.decision.params {
+    if let Some(p) = &a.decision.sequential.params {
         inputs.push(p);
     }
     if let Some(p) = &a.study {
@@ -899,8 +893,8 @@ fn run_sheet(a: SheetArgs) -> CmdResult {
         .map(sheet::ChargeFit::from_log)
         .transpose()
         .map_err(plan_err)?;
-    let built =
-        sheet::build(&spec, fit.as_ref(), a.decision.params.as_deref()).map_err(plan_err)?;
+    let built = sheet::build(&spec, fit.as_ref(), a.decision.sequential.params.as_deref())
+        .map_err(plan_err)?;
     write_atomic(&csv_path, sheet::to_csv(&built).as_bytes())?;
     write_atomic(&html_path, sheet::to_html(&built, &a.title).as_bytes())?;
     println!(
@@ -941,7 +935,7 @@ fn run_sequential_sheet(a: SheetArgs) -> CmdResult {
     };
     let csv_path = a.out.join("run_sheet.csv");
     let html_path = a.out.join("run_sheet.html");
-    let inputs: Vec<&Path> = [&a.log, &a.decision.params, &a.history]
+    let inputs: Vec<&Path> = [&a.log, &a.decision.sequential.params, &a.history]
         .into_iter()
         .filter_map(|p| p.as_deref())
         .collect();
@@ -953,7 +947,7 @@ fn run_sequential_sheet(a: SheetArgs) -> CmdResult {
         .map(sheet::ChargeFit::from_log)
         .transpose()
         .map_err(plan_err)?;
-    let source = prior_source(a.decision.params.as_deref(), a.decision.prior_sd_deg)?;
+    let source = a.decision.sequential.prior()?;
     let (built, answer) =
         sheet::sequential(&req, &source, &shots, &spec, fit.as_ref()).map_err(plan_err)?;
     write_atomic(&csv_path, sheet::to_csv(&built).as_bytes())?;
