@@ -29,6 +29,38 @@ def li_chen(m, d, v, sfc, rho, nstar, h):
     return xd * d
 
 
+def tate_flat(m, d, v0, sfc, rho, y, rho_p, ramp_calibres=0.707, v_stop=5.0):
+    """Tate-Alekseevskii depth of a flat-ended rod at normal incidence, m, integrated here (RK4):
+    the rigid rear of length l decelerates under the flow stress, rho_b l dv/dt = -Y; the
+    interface speed u solves Y + rho_p (v - u)^2 / 2 = g (R + rho u^2) (R = S fc, Forrestal's
+    B = 1, g = min(P / (ramp d), 1) Li & Chen's crater ramp over 0.707 calibres); the rear loses
+    length at rho_p (v - u) / rho_b; the depth P grows at u. Once g (R + rho v^2) <= Y the rod
+    is rigid: rho_b l dv/dt = -g (R + rho v^2), dP/dt = v. Returns (depth, eroded length), m."""
+    area = math.pi * d * d / 4
+    l0 = m / (rho_p * area)
+    rho_b = m / (area * l0)
+
+    def f(z):
+        v, l, pen = z
+        g = min(max(pen, 0.0) / (ramp_calibres * d), 1.0)
+        r, k = g * sfc, g * rho
+        if r + k * v * v <= y:
+            return (-(r + k * v * v) / (rho_b * l), 0.0, v)
+        a, b, c = 0.5 * rho_p - k, -rho_p * v, 0.5 * rho_p * v * v + y - r
+        u = -c / b if abs(a) < 1e-9 else (-b - math.sqrt(max(b * b - 4 * a * c, 0.0))) / (2 * a)
+        u = min(max(u, 0.0), v)
+        return (-y / (rho_b * l), -rho_p * (v - u) / rho_b, u)
+
+    z, dt = (v0, l0, 0.0), 2e-8
+    while z[0] > v_stop:
+        k1 = f(z)
+        k2 = f(tuple(z[i] + dt / 2 * k1[i] for i in range(3)))
+        k3 = f(tuple(z[i] + dt / 2 * k2[i] for i in range(3)))
+        k4 = f(tuple(z[i] + dt * k3[i] for i in range(3)))
+        z = tuple(z[i] + dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]) for i in range(3))
+    return z[2], l0 - z[1]
+
+
 def crit(nose, material, v):
     return run(["critical-angle", "--nose", nose, "--material", material, "--velocity-m-s", str(v)])
 
@@ -38,14 +70,42 @@ noses = [("flat", 1.0, 0.0), ("hemispherical", 0.5, 0.5),
          ("ogive", 1 / 9 - 1 / 216, math.sqrt(2.75)), ("conical", 0.1, 1.5)]
 print("## depths at normal incidence (model / closed form - 1)")
 worst = 0.0
+eroding = []
 for nose, nstar, h in noses:
     row = []
     for v in (300, 600, 1000):
         s = run(["simulate", "--nose", nose, "--velocity-m-s", str(v), "--obliquity-deg", "0"])
         e = s["depth_m"] / li_chen(0.08, 0.01, v, sfc, 2400, nstar, h) - 1
         worst = max(worst, abs(e))
-        row.append(f"{v}: {s['depth_m']*1e3:.0f} mm ({100*e:+.1f} %)")
+        # Eroded shank, calibres: the eroded mass over the body's mass per calibre of length.
+        le = s["eroded_mass_kg"] / (s["mass_kg"] / s["length_m"]) / s["diameter_m"]
+        text = f"{v}: {s['depth_m']*1e3:.0f} mm ({100*e:+.1f} %)"
+        if s["eroded_mass_kg"] > 0.01 * s["mass_kg"]:
+            eroding.append((nose, v, s, e, le))
+            text += f" [eroded {s['eroded_mass_kg']*1e3:.2f} g = {le:.2f} cal]"
+        row.append(text)
     print(f"{nose}: " + ", ".join(row))
+# Rows whose body erodes (more than 1 % of its mass): the rigid closed form does not apply to
+# them. Against the eroding rod's depth (Tate-Alekseevskii, flat-ended: the flat nose only) and
+# the rigid form's worst over the rows that stay rigid.
+rigid_worst = 0.0
+for nose, nstar, h in noses:
+    for v in (300, 600, 1000):
+        if not any(r[0] == nose and r[1] == v for r in eroding):
+            s = run(["simulate", "--nose", nose, "--velocity-m-s", str(v), "--obliquity-deg", "0"])
+            e = s["depth_m"] / li_chen(0.08, 0.01, v, sfc, 2400, nstar, h) - 1
+            rigid_worst = max(rigid_worst, abs(e))
+for nose, v, s, e, le in eroding:
+    text = (f"eroding row {nose} {v}: depth {s['depth_m']*1e3:.1f} mm, eroded {le:.2f} cal, "
+            f"depth + eroded {s['depth_m']*1e3 + le*s['diameter_m']*1e3:.1f} mm, Li & Chen "
+            f"{li_chen(0.08, 0.01, v, sfc, 2400, dict((n[0], n[1]) for n in noses)[nose], dict((n[0], n[2]) for n in noses)[nose])*1e3:.1f} mm ({100*e:+.1f} %)")
+    if nose == "flat" and s["material"].lower().startswith("35crmnsi"):
+        # 35CrMnSiA: Y 1500 MPa, 7850 kg/m^3 (src/model/material.rs, Xue et al. 2016).
+        pt, lt = tate_flat(s["mass_kg"], s["diameter_m"], v, sfc, 2400, 1500e6, 7850)
+        text += (f"; Tate-Alekseevskii rod {pt*1e3:.1f} mm, eroded {lt/s['diameter_m']:.2f} cal "
+                 f"(model {100*(s['depth_m']/pt-1):+.1f} %)")
+    print(text)
+print(f"Li & Chen worst over the rows that stay rigid: {100*rigid_worst:.1f} %")
 s = run(["simulate", "--nose", "ogive", "--crh", "2", "--diameter-mm", "26.9", "--mass-g", "906",
          "--velocity-m-s", "277", "--obliquity-deg", "0", "--target-fc-mpa", "35.2",
          "--target-density-kg-m3", "2370", "--target-s", "12"])

@@ -11,7 +11,8 @@
 use super::geometry::Projectile;
 pub use super::params::LI_CHEN_ELEMENT_RAMP_CALIBRES;
 use super::params::{
-    Deformation, FreeSurface, ModelParams, SpallObliquityLaw, SpallVelocityLaw, StressLaw,
+    Deformation, ErodingLoad, FreeSurface, ModelParams, SpallObliquityLaw, SpallVelocityLaw,
+    StressLaw,
 };
 pub use super::smooth::smoothstep;
 use super::surface::{Ring, Surface};
@@ -66,6 +67,7 @@ pub struct ForceLaw {
     flow_stress_pa: f64,
     half_rho_p: f64,
     rho_p: f64,
+    flow_rear: bool,
 }
 
 /// Half the pulse length of `free_surface = "reflection"` at an impact velocity, m: the depth
@@ -197,6 +199,7 @@ impl ForceLaw {
             flow_stress_pa: p.material.yield_strength_pa,
             half_rho_p: 0.5 * p.material.density_kg_m3,
             rho_p: p.material.density_kg_m3,
+            flow_rear: params.eroding_load == ErodingLoad::FlowStress,
         }
     }
 
@@ -214,6 +217,12 @@ impl ForceLaw {
     /// is w = -2C / (B + sqrt(B^2 - 4AC)) (written so that A may be 0 or negative). When even
     /// the hydrodynamic pressure Y + rho_p v_n^2 / 2 does not exceed the static resistance `r`, the
     /// interface stands (u = 0) and the whole normal velocity erodes.
+    ///
+    /// The stress returned is the one the body left bears. With `eroding_load = "interface"` it
+    /// is the interface stress Y + rho_p w^2 / 2; with `"flow-stress"` it is Tate's Y: the rigid
+    /// rear of an eroding rod decelerates under Y alone (rho_p L dv/dt = -Y), and the rest,
+    /// rho_p w^2 / 2, is the momentum flux that stops the eroded material (which leaves the body)
+    /// in the plastic zone at the head (params/README.md, "Tate's interface stress").
     #[inline(always)]
     pub fn contact(&self, sigma_t: f64, r: f64, k: f64, vn: f64) -> (f64, f64) {
         let y = self.flow_stress_pa;
@@ -223,13 +232,16 @@ impl ForceLaw {
         }
         let hydro = y + self.half_rho_p * vn * vn;
         if hydro <= r {
-            return (hydro, vn);
+            return (if self.flow_rear { y } else { hydro }, vn);
         }
         let a = self.half_rho_p - k;
         let b = 2.0 * k * vn;
         let c = y - sigma_t;
         let disc = (b * b - 4.0 * a * c).max(0.0);
         let w = (-2.0 * c / (b + disc.sqrt())).min(vn).max(0.0);
+        if self.flow_rear {
+            return (y, w);
+        }
         (y + self.half_rho_p * w * w, w)
     }
 

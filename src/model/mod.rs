@@ -59,8 +59,8 @@ pub use critical::CriticalAngle;
 pub use geometry::{Nose, Projectile, ProjectileSpec};
 pub use material::Material;
 pub use params::{
-    Deformation, FreeSurface, ModelParams, ShankContact, SpallObliquityLaw, SpallVelocityLaw,
-    StressLaw,
+    Deformation, ErodingLoad, FreeSurface, ModelParams, ShankContact, SpallObliquityLaw,
+    SpallVelocityLaw, StressLaw,
 };
 pub use target::Target;
 pub use trajectory::{Mode, Outcome, Prepared, Shot, TrajectoryPoint};

@@ -138,6 +138,38 @@ impl Deformation {
     }
 }
 
+/// What stress an eroding element (`deformation = "eroding"`) passes to the body left.
+///
+/// Tate (1967) and Alekseevskii (1966): the rod's rigid rear decelerates under the flow stress
+/// alone, rho_p L dv/dt = -Y, while the interface carries Y + rho_p w^2 / 2 = R_t + rho_t u^2 / 2
+/// (w = v - u the erosion speed). The extra rho_p w^2 / 2 is the momentum flux of the material
+/// that crosses the plastic zone at the head: it decelerates that material from v to u, and that
+/// material leaves the body (params/README.md, "Tate's interface stress").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ErodingLoad {
+    /// The element passes the whole interface stress Y + rho_p w^2 / 2 to the body (every set
+    /// made before issue 12's fourth session).
+    #[default]
+    Interface,
+    /// The element passes the flow stress Y (Tate's rigid rear); the rest stops the eroded
+    /// material.
+    FlowStress,
+}
+
+impl ErodingLoad {
+    /// Parses interface | flow-stress.
+    pub fn from_name(name: &str) -> Result<ErodingLoad, ModelError> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "interface" => Ok(ErodingLoad::Interface),
+            "flow-stress" | "flow_stress" => Ok(ErodingLoad::FlowStress),
+            _ => Err(ModelError::Domain(format!(
+                "eroding load '{name}': expected interface or flow-stress"
+            ))),
+        }
+    }
+}
+
 /// How a parameter set was made (saved in the TOML).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Provenance {
@@ -215,6 +247,9 @@ pub struct ModelParams {
     pub v_eps_m_s: f64,
     /// Rigid body, or a surface that erodes above the projectile's flow stress (Tate).
     pub deformation: Deformation,
+    /// The stress an eroding element passes to the body left (interface: Y + rho_p w^2 / 2;
+    /// flow-stress: Tate's Y). Rigid sets are untouched by it.
+    pub eroding_load: ErodingLoad,
     /// Coulomb friction of this set (a fitted value); None: the target's (0.1, the paper's).
     /// A condition that names its own friction (`--friction`) overrides it.
     pub friction: Option<f64>,
@@ -243,6 +278,14 @@ pub struct ModelParams {
     pub t_max_s: f64,
     /// Hard cap on integrator steps.
     pub max_steps: usize,
+    /// Fraction of the impact speed below which a reversal of the normal velocity is the body
+    /// coming to rest, not a ricochet (0: every reversal at shallow depth is a ricochet, the rule
+    /// of every set made before issue 12's fourth session). With 99 % of its kinetic energy gone
+    /// the sign of a body's last few m/s decides nothing: the eroding joint set's flat body at
+    /// 920 m/s and 20 deg stops 110 mm deep and the step that stops it overshoots v = 0 (42 to
+    /// -1.2 m/s), and at 40-50 deg it turns tail first at 5-8 m/s 130-200 mm deep; both were
+    /// counted as ricochets (params/README.md, "Issue 12, fourth session").
+    pub rest_speed_fraction: f64,
     /// Speed below which the projectile is at rest (embedded), m/s.
     pub v_stop_m_s: f64,
     /// Lowest obliquity of the critical-angle scan, deg.
@@ -354,6 +397,7 @@ impl ModelParams {
             tunnel_clearance_calibres: 0.0,
             v_eps_m_s: 2.0,
             deformation: Deformation::Rigid,
+            eroding_load: ErodingLoad::Interface,
             friction: None,
             yaw_deg: 0.0,
             decision_depth_calibres: None,
@@ -366,6 +410,7 @@ impl ModelParams {
             t_max_s: 0.05,
             max_steps: 200_000,
             v_stop_m_s: 5.0,
+            rest_speed_fraction: 0.0,
             scan_lo_deg: 20.0,
             scan_hi_deg: 89.0,
             scan_step_deg: 5.0,
@@ -639,6 +684,7 @@ impl ModelParams {
             ),
             ("v_eps_m_s", self.v_eps_m_s, 0.0, 100.0),
             ("v_stop_m_s", self.v_stop_m_s, 0.0, 1000.0),
+            ("rest_speed_fraction", self.rest_speed_fraction, 0.0, 1.0),
             ("rtol", self.rtol, MIN_RTOL, MAX_RTOL),
             ("max_step_calibres", self.max_step_calibres, 1e-3, 100.0),
             ("scan_step_deg", self.scan_step_deg, MIN_SCAN_STEP_DEG, 90.0),

@@ -69,6 +69,7 @@ pub struct Flight<'a> {
     entered: bool,
     decided: Option<Outcome>,
     impact_speed_m_s: f64,
+    rest_speed_m_s: f64,
 }
 
 /// Fraction of the impact speed below which a body still inside the target and undecided at the
@@ -99,6 +100,7 @@ impl<'a> Flight<'a> {
             entered: false,
             decided: None,
             impact_speed_m_s,
+            rest_speed_m_s: prm.rest_speed_fraction * impact_speed_m_s,
         }
     }
 
@@ -197,12 +199,15 @@ impl<'a> Flight<'a> {
         if low < 0.0 {
             self.entered = true;
         }
-        // Ricochet decision: v_y reverses at shallow depth.
+        // Ricochet decision: v_y reverses at shallow depth, with the body still moving (faster
+        // than the set's `rest_speed_fraction` of its impact speed).
         let vy1 = self.cg_vy(&s);
         if self.decided.is_none() && self.cg_vy(&step.y0) <= 0.0 && vy1 > 0.0 && self.entered {
             let tr = step.locate(|q| self.cg_vy(q));
             let q = step.interpolate(tr);
-            if self.depth_m < self.decision_depth_m {
+            let [vx_r, vy_r] = cg_velocity(&q, self.shortening);
+            let moving = vx_r.hypot(vy_r) >= self.rest_speed_m_s;
+            if self.depth_m < self.decision_depth_m && moving {
                 self.decided = Some(Outcome::Ricochet);
                 if self.mode == Mode::Decide {
                     return Some(self.ending(Outcome::Ricochet, tr, q));
@@ -528,6 +533,184 @@ mod tests {
         .expect("the joint set loads")
     }
 
+    /// The paper's body in aluminium with the given nose.
+    fn aluminium(nose: Nose) -> Projectile {
+        let spec = ProjectileSpec {
+            material: crate::model::material::ALUMINIUM,
+            ..ProjectileSpec::paper(nose)
+        };
+        Projectile::new(&spec).expect("projectile")
+    }
+
+    /// Tate-Alekseevskii for a rod at normal incidence, integrated here on its own (classical
+    /// RK4, fixed step) from the textbook equations rather than from the force law: the rigid
+    /// rear of length l decelerates under the flow stress, rho_b l dv/dt = -Y; the rod erodes
+    /// at w = v - u, where the interface speed u solves Y + rho_p (v - u)^2 / 2 = R + k u^2 (the
+    /// target's cavity-expansion stress at u: R = S fc, k = B rho_t), taken here as the smaller
+    /// root of (rho_p / 2 - k) u^2 - rho_p v u + rho_p v^2 / 2 + Y - R = 0; the rear loses
+    /// length at rho_p w / rho_b (rho_b the body's mean density, the model's shortening); the
+    /// depth grows at u. Once R + k v^2 <= Y nothing erodes and the rod penetrates rigidly,
+    /// rho_b l dv/dt = -(R + k v^2), depth rate v. Stops at `v_stop`. Returns (depth, eroded
+    /// length), m. `rod` is (Y, rho_p, rho_b, l0), `target` (R, k).
+    fn tate_rod(v0: f64, rod: [f64; 4], target: [f64; 2], v_stop: f64) -> (f64, f64) {
+        let [y, rho_p, rho_b, l0] = rod;
+        let [r, k] = target;
+        let u_of = |v: f64| -> f64 {
+            if r + k * v * v <= y {
+                return v;
+            }
+            let a = 0.5 * rho_p - k;
+            let b = -rho_p * v;
+            let c = 0.5 * rho_p * v * v + y - r;
+            let u = if a.abs() < 1e-9 {
+                -c / b
+            } else {
+                (-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)
+            };
+            assert!((y + 0.5 * rho_p * (v - u).powi(2) - r - k * u * u).abs() < 1e-3 * y);
+            u
+        };
+        let f = |z: [f64; 3]| -> [f64; 3] {
+            let (v, l) = (z[0], z[1]);
+            let u = u_of(v);
+            let stress = if u < v { y } else { r + k * v * v };
+            [-stress / (rho_b * l), -rho_p * (v - u) / rho_b, u]
+        };
+        let dt = 2e-9;
+        let mut z = [v0, l0, 0.0];
+        while z[0] > v_stop {
+            let k1 = f(z);
+            let at = |k: [f64; 3], h: f64| [z[0] + h * k[0], z[1] + h * k[1], z[2] + h * k[2]];
+            let k2 = f(at(k1, dt / 2.0));
+            let k3 = f(at(k2, dt / 2.0));
+            let k4 = f(at(k3, dt));
+            for i in 0..3 {
+                z[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        (z[2], l0 - z[1])
+    }
+
+    #[test]
+    fn a_flat_rod_at_normal_incidence_with_the_flow_stress_load_is_tates_rod() {
+        // The paper's flat steel body (a 129.7 mm cylinder) and a tungsten one at 1000 and
+        // 1400 m/s into a C40 half-space with no free-surface relief and no friction, so that
+        // only the flat face bears: with `eroding_load = "flow-stress"` the shortened eroding
+        // body is Tate's rod, and its depth and eroded length are Tate's; with the whole
+        // interface stress on the body it stops shallower.
+        use crate::model::params::{Deformation, ErodingLoad, FreeSurface};
+        for (material, v0) in [
+            (crate::model::material::STEEL_35CRMNSI, 1000.0),
+            (crate::model::material::STEEL_35CRMNSI, 1400.0),
+            (crate::model::material::TUNGSTEN, 1400.0),
+        ] {
+            let spec = ProjectileSpec {
+                material,
+                ..ProjectileSpec::paper(Nose::Flat)
+            };
+            let p = Projectile::new(&spec).expect("projectile");
+            let target = Target {
+                friction: 0.0,
+                ..Target::c40()
+            };
+            let prm = |eroding_load| ModelParams {
+                deformation: Deformation::Eroding,
+                eroding_load,
+                free_surface: FreeSurface::None,
+                surface_switch_calibres: 1e-4,
+                rtol: 1e-8,
+                ..ModelParams::uncalibrated()
+            };
+            let run = |load| {
+                Prepared::new(&p, &target, &prm(load))
+                    .expect("prepared")
+                    .shot(v0, 0.0, Mode::Full, None)
+                    .expect("shot")
+            };
+            let shot = run(ErodingLoad::FlowStress);
+            let area = std::f64::consts::PI * 0.25 * p.diameter_m * p.diameter_m;
+            let rho_b = p.mass_kg / (area * p.length_m);
+            let (depth, eroded) = tate_rod(
+                v0,
+                [
+                    material.yield_strength_pa,
+                    material.density_kg_m3,
+                    rho_b,
+                    p.length_m,
+                ],
+                [
+                    target.s * target.fc_pa,
+                    ModelParams::uncalibrated().inertial_coefficient * target.density_kg_m3,
+                ],
+                ModelParams::uncalibrated().v_stop_m_s,
+            );
+            let eroded_model = shot.eroded_mass_kg / (rho_b * area);
+            println!(
+                "{} {v0}: depth {:.2} mm (Tate {:.2}), eroded {:.2} mm (Tate {:.2})",
+                material.name,
+                shot.depth_m * 1e3,
+                depth * 1e3,
+                eroded_model * 1e3,
+                eroded * 1e3
+            );
+            assert!(eroded > 0.005, "the rod erodes: {eroded}");
+            assert!(
+                (shot.depth_m / depth - 1.0).abs() < 2e-3,
+                "{shot:?} vs {depth}"
+            );
+            assert!(
+                (eroded_model / eroded - 1.0).abs() < 2e-3,
+                "{eroded_model} vs {eroded}"
+            );
+            // The whole interface stress on the body slows the rear more: it erodes less, and
+            // its depth moves (shallower at 1000 m/s, deeper at 1400 m/s, where the shorter
+            // erosion outweighs the slower rear) by more than the 0.2 % the two integrations
+            // agree to.
+            let interface = run(ErodingLoad::Interface);
+            println!(
+                "  interface load: depth {:.2} mm, eroded {:.2} mm",
+                interface.depth_m * 1e3,
+                interface.eroded_mass_kg / (rho_b * area) * 1e3
+            );
+            assert!(
+                (interface.depth_m / depth - 1.0).abs() > 4e-3,
+                "{interface:?}"
+            );
+            assert!(interface.eroded_mass_kg < shot.eroded_mass_kg);
+        }
+    }
+
+    #[test]
+    fn a_reversal_of_a_body_coming_to_rest_is_no_ricochet_with_a_rest_speed_fraction() {
+        // The joint set's flat aluminium body at 920 m/s and 20 deg decelerates along its axis
+        // (pitch -70.0 to -70.2 deg) to rest 110 mm deep; the step that stops it takes the
+        // velocity from about 42 m/s to 1.2 m/s reversed, which the plain rule counts as a
+        // ricochet (at rest inside the target). Below a tenth of the impact speed the reversal
+        // is the body coming to rest: a penetration.
+        let p = aluminium(Nose::Flat);
+        let shot = |fraction| {
+            let prm = ModelParams {
+                rest_speed_fraction: fraction,
+                ..joint()
+            };
+            Prepared::new(&p, &Target::c40(), &prm)
+                .expect("prepared")
+                .shot(920.0, 20.0, Mode::Full, None)
+                .expect("no error")
+        };
+        let plain = shot(0.0);
+        assert_eq!(plain.outcome, crate::model::Outcome::Ricochet, "{plain:?}");
+        assert!(plain.warnings.iter().any(|w| w.contains("came to rest")));
+        assert!(plain.depth_m > 0.1, "{plain:?}");
+        let rest = shot(0.1);
+        assert_eq!(rest.outcome, crate::model::Outcome::Embed, "{rest:?}");
+        // The same flight to the same depth: only its judgement differs.
+        assert!(
+            (rest.depth_m / plain.depth_m - 1.0).abs() < 1e-2,
+            "{rest:?}"
+        );
+    }
+
     #[test]
     fn an_undecided_slow_body_at_the_time_cap_is_a_penetration() {
         // Found by the critical-angle search of the shortened eroding body: hemispherical
@@ -535,11 +718,7 @@ mod tests {
         // rebounds tail first at about 8 m/s (1 % of its impact speed) and, with no base face to
         // resist it, drifts on without turning back until the time cap, which used to be an
         // error that stopped the whole map.
-        let spec = ProjectileSpec {
-            material: crate::model::material::ALUMINIUM,
-            ..ProjectileSpec::paper(Nose::Hemispherical)
-        };
-        let p = Projectile::new(&spec).expect("projectile");
+        let p = aluminium(Nose::Hemispherical);
         let prep = Prepared::new(&p, &Target::c40(), &joint()).expect("prepared");
         let s = prep
             .shot(800.0, 46.875, Mode::Decide, None)
