@@ -999,3 +999,53 @@ fn critical_angle_json_carries_the_prediction() {
     ]));
     assert!(j["prediction"].is_null(), "{j}");
 }
+
+#[test]
+fn the_tate_set_erodes_a_flat_rod_as_tate_and_counts_no_rest_as_a_ricochet() {
+    // params/joint-eroding-tate.toml (issue 12, fourth session). The flat steel rod at 1000 m/s
+    // and normal incidence against the Tate-Alekseevskii rod with the same target resistance
+    // (S fc, B = 1) and Li & Chen's crater ramp over 0.707 calibres: 342.9 mm deep, 2.75
+    // calibres eroded, integrated on its own by `tate_flat` in params/must_holds.py (Python,
+    // RK4 with a 2e-8 s step; `python3 params/must_holds.py BINARY params/joint-eroding-tate.toml`,
+    // run 2026-12-18).
+    let tate_set = "params/joint-eroding-tate.toml";
+    let normal = json_of(&ricochet(&[
+        "simulate",
+        "--params",
+        tate_set,
+        "--nose",
+        "flat",
+        "--velocity-m-s",
+        "1000",
+        "--obliquity-deg",
+        "0",
+        "--format",
+        "json",
+    ]));
+    let depth = normal["depth_m"].as_f64().unwrap();
+    assert!((depth / 0.3429 - 1.0).abs() < 0.01, "{normal}");
+    let section_m2 = std::f64::consts::FRAC_PI_4 * 0.01 * 0.01;
+    let eroded_cal = normal["eroded_mass_kg"].as_f64().unwrap() / (7850.0 * section_m2) / 0.01;
+    assert!((eroded_cal / 2.75 - 1.0).abs() < 0.03, "{normal}");
+    // The flat aluminium body at 920 m/s and 20 deg stops 110 mm deep; the joint set counts the
+    // reversal of its last m/s as a ricochet (at rest), the Tate set's rest rule as what it is.
+    let oblique = |set: &str| {
+        json_of(&ricochet(&[
+            "simulate",
+            "--params",
+            set,
+            "--nose",
+            "flat",
+            "--material",
+            "aluminium",
+            "--velocity-m-s",
+            "920",
+            "--obliquity-deg",
+            "20",
+            "--format",
+            "json",
+        ]))
+    };
+    assert_eq!(oblique(JOINT_SET)["outcome"], "ricochet");
+    assert_eq!(oblique(tate_set)["outcome"], "embed");
+}
