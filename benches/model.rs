@@ -74,18 +74,23 @@ fn bench(c: &mut Criterion) {
     }
     // Issue 12's joint set (eroding nose, layer by tan(obliquity)): its flat nose has the
     // near-grazing penetration band, whose long shots are what a critical angle costs there.
-    let joint = ModelParams::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/params/joint-eroding-tangent.toml"
-    )))
-    .expect("joint set");
-    for nose in ["flat", "ogive"] {
-        let p = Projectile::new(&ProjectileSpec::paper(Nose::from_name(nose).expect("nose")))
-            .expect("projectile");
-        let prep = Prepared::new(&p, &Target::c40(), &joint).expect("prepared");
-        g.bench_function(format!("{nose} steel 900 m/s (joint set)"), |b| {
-            b.iter(|| critical::search(&prep, black_box(900.0)).expect("critical"))
-        });
+    // The Tate set (issue 12, fourth session): the joint set with Tate's load and the rest rule.
+    for (file, label) in [
+        ("joint-eroding-tangent.toml", "joint set"),
+        ("joint-eroding-tate.toml", "Tate set"),
+    ] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("params")
+            .join(file);
+        let set = ModelParams::load(&path).expect("shipped set");
+        for nose in ["flat", "ogive"] {
+            let p = Projectile::new(&ProjectileSpec::paper(Nose::from_name(nose).expect("nose")))
+                .expect("projectile");
+            let prep = Prepared::new(&p, &Target::c40(), &set).expect("prepared");
+            g.bench_function(format!("{nose} steel 900 m/s ({label})"), |b| {
+                b.iter(|| critical::search(&prep, black_box(900.0)).expect("critical"))
+            });
+        }
     }
     g.finish();
     // The predictive part of a critical angle: the discrepancy's posterior (161 scatter values)
