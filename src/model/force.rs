@@ -4,7 +4,8 @@
 //! switched on smoothly in depth and in normal velocity, plus regularised Coulomb friction. Sums
 //! force and moment on the body, and with an eroding projectile (`deformation = "eroding"`) the
 //! rate of mass loss: where the target's stress exceeds the projectile's flow stress the element
-//! erodes and bears Tate's interface stress instead (see [`ForceLaw::contact`]). With a [`Tunnel`] (`shank_contact = "tunnel"`) a shank element is
+//! erodes and bears Tate's interface stress instead, or the flow stress alone with
+//! `eroding_load = "flow-stress"` (see [`ForceLaw::contact`]). With a [`Tunnel`] (`shank_contact = "tunnel"`) a shank element is
 //! loaded only by how far it lies outside the tunnel cut by the nose. The evaluation allocates
 //! nothing.
 

@@ -120,7 +120,8 @@ pub enum Deformation {
     #[default]
     Rigid,
     /// Where the target's stress exceeds the projectile's flow stress the surface erodes (Tate
-    /// 1967, Alekseevskii 1966): it bears the interface stress and loses mass (see
+    /// 1967, Alekseevskii 1966): it bears the interface stress, or Tate's flow stress with
+    /// `eroding_load = "flow-stress"`, and loses mass (see
     /// [`crate::model::force::ForceLaw::contact`]); the body keeps its shape.
     Eroding,
 }
