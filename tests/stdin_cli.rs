@@ -17,7 +17,13 @@ fn run_with_stdin(args: &[&str], stdin: &[u8], cwd: &Path) -> Output {
         .spawn()
         .expect("binary runs");
     let mut pipe = child.stdin.take().unwrap();
-    pipe.write_all(stdin).unwrap();
+    match pipe.write_all(stdin) {
+        Ok(()) => {}
+        // A command that refuses its arguments exits before it reads its input, so the write
+        // may find the pipe closed: the exit code and message are what the test checks.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+        Err(e) => panic!("writing the child's standard input: {e}"),
+    }
     drop(pipe);
     child.wait_with_output().unwrap()
 }
