@@ -5,6 +5,7 @@
 //! `results.json` and redraw them later) and returns the SVG document as a `String`. This module
 //! owns drawing only: it computes no statistics and runs no model.
 
+mod contour;
 mod contribution;
 mod correlation;
 mod critical_angle;
@@ -18,6 +19,9 @@ pub(crate) mod style;
 pub mod svg_check;
 mod trajectory;
 
+pub use contour::{
+    contour_lines, contour_svg, nice_levels, ContourPlot, ContourPoint, MarkedPoint, Quadratic2,
+};
 pub use contribution::{contribution_svg, ContributionBar};
 pub use correlation::{correlation_svg, CorrelationMap};
 pub use critical_angle::{critical_angle_svg, CriticalCurve, PaperPoint, PaperRange};

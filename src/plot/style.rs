@@ -16,7 +16,7 @@ pub(crate) const TICK_PX: u32 = 14;
 pub(crate) const AXIS_PX: u32 = 15;
 
 /// Unit suffixes of names and the unit each stands for.
-const UNIT_SUFFIXES: [(&str, &str); 8] = [
+const UNIT_SUFFIXES: [(&str, &str); 11] = [
     ("_m_s", "m/s"),
     ("_deg", "deg"),
     ("_mm", "mm"),
@@ -25,6 +25,9 @@ const UNIT_SUFFIXES: [(&str, &str); 8] = [
     ("_m", "m"),
     ("_s", "s"),
     ("_mpa", "MPa"),
+    ("_min", "min"),
+    ("_pct", "%"),
+    ("_f", "F"),
 ];
 
 /// An axis name for reading: `velocity_m_s` -> `velocity (m/s)`, `impact_velocity_m_s (m/s)`
