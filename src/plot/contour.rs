@@ -94,7 +94,7 @@ const BAR_COLUMN: u32 = 130;
 /// Height of the legend row, px.
 const LEGEND_ROW: u32 = 40;
 /// Side of a filled cell, px (the bands are painted cell by cell on whole pixels).
-const CELL_PX: u32 = 2;
+const CELL_PX: u32 = 3;
 /// Grid nodes per axis of the marching-squares pass.
 const GRID: usize = 121;
 /// The stationary point's colour (the palette's vermillion).

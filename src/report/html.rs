@@ -44,6 +44,16 @@ fn table_html(t: &ReportTable, out: &mut String) {
     out.push_str("</table>\n");
 }
 
+/// A figure: its SVG inline, its caption and file name under it.
+fn figure_html(f: &super::Figure, out: &mut String) {
+    out.push_str(&format!(
+        "<figure>\n{}\n<figcaption>{} ({})</figcaption>\n</figure>\n",
+        inline_svg(&f.svg),
+        escape(&f.caption),
+        escape(&f.file)
+    ));
+}
+
 /// Strips the XML prolog and the namespace declaration (HTML's parser puts `<svg>` in the SVG
 /// namespace by itself), so the page holds no URL at all.
 fn inline_svg(svg: &str) -> String {
@@ -85,15 +95,11 @@ impl Exporter for Html {
                 escape(&super::warnings::summary(&rep.warnings, groups))
             ));
         }
-        if !r.figures.is_empty() {
+        let (general, beside) = super::design_model::split_figures(&r.tables, &r.figures);
+        if !general.is_empty() {
             o.push_str("<h2>Figures</h2>\n");
-            for f in &r.figures {
-                o.push_str(&format!(
-                    "<figure>\n{}\n<figcaption>{} ({})</figcaption>\n</figure>\n",
-                    inline_svg(&f.svg),
-                    escape(&f.caption),
-                    escape(&f.file)
-                ));
+            for f in general {
+                figure_html(f, &mut o);
             }
         }
         if !groups.is_empty() {
@@ -121,6 +127,9 @@ impl Exporter for Html {
         o.push_str("<h2>Tables</h2>\n");
         for t in &r.tables {
             table_html(t, &mut o);
+            for f in beside.iter().filter(|b| b.0 == t.id).flat_map(|b| &b.1) {
+                figure_html(f, &mut o);
+            }
         }
         for (title, note) in super::markdown::pooling_notes(rep) {
             o.push_str(&format!("<p>{}: {}</p>\n", escape(title), escape(note)));

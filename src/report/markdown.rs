@@ -58,6 +58,15 @@ fn link_destination(file: &str) -> String {
     o
 }
 
+/// A figure as an image link to its SVG file, the caption as its text.
+fn figure_md(f: &super::Figure, o: &mut String) {
+    o.push_str(&format!(
+        "![{}]({})\n\n",
+        text(&f.caption),
+        link_destination(&f.file)
+    ));
+}
+
 /// The ANOVA sections' pooling notes as (section title, note), leaving out a note the warnings
 /// already hold, so the page does not say it twice.
 pub(super) fn pooling_notes(rep: &Report) -> Vec<(&str, &str)> {
@@ -119,14 +128,11 @@ impl Exporter for Markdown {
                 text(&super::warnings::summary(&rep.warnings, groups))
             ));
         }
-        if !r.figures.is_empty() {
+        let (general, beside) = super::design_model::split_figures(&r.tables, &r.figures);
+        if !general.is_empty() {
             o.push_str("## Figures\n\n");
-            for f in &r.figures {
-                o.push_str(&format!(
-                    "![{}]({})\n\n",
-                    text(&f.caption),
-                    link_destination(&f.file)
-                ));
+            for f in general {
+                figure_md(f, &mut o);
             }
         }
         if !groups.is_empty() {
@@ -152,6 +158,9 @@ impl Exporter for Markdown {
         o.push_str("## Tables\n\n");
         for t in &r.tables {
             table_md(t, &mut o);
+            for f in beside.iter().filter(|b| b.0 == t.id).flat_map(|b| &b.1) {
+                figure_md(f, &mut o);
+            }
         }
         for (title, note) in pooling_notes(rep) {
             o.push_str(&format!("{}: {}\n\n", text(title), text(note)));

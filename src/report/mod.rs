@@ -18,7 +18,10 @@ mod taguchi;
 mod types;
 pub mod warnings;
 
-pub use design_model::{AliasRow, DesignModelSection, LackOfFitRow, NamedValue, StationaryPoint};
+pub use design_model::{
+    add_contour, AliasRow, ContourSection, DesignModelSection, LackOfFitRow, NamedValue,
+    StationaryPoint, SurfaceFactor, SurfaceGeometry, SurfacePoint,
+};
 pub use folder::{
     check_output_folder, read_results, read_results_text, redraw, write_report,
     write_report_keeping, write_report_with, RunInput,

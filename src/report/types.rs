@@ -514,5 +514,12 @@ pub(crate) fn draw_figures(r: &Report) -> Result<Vec<Figure>, ReportError> {
             .transpose()?
             .unwrap_or_default(),
     );
+    out.extend(
+        r.design_model
+            .as_ref()
+            .map(super::design_model::figures)
+            .transpose()?
+            .unwrap_or_default(),
+    );
     Ok(out)
 }

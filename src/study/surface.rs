@@ -730,6 +730,7 @@ pub(super) fn analyse(
         lack_of_fit: fd.lack_of_fit.clone(),
         natural_coefficients,
         stationary: stationary_point,
+        contour: None,
     };
     let y_label = report::with_unit(
         pretty(&obs.name).split(" (").next().unwrap_or(&obs.name),
@@ -813,5 +814,39 @@ pub(super) fn analyse(
     }
     rep.warnings = warnings;
     rep.design_model = Some(sec);
+    if model.quadratic {
+        report::add_contour(&mut rep, &surface_geometry(plan, model));
+    }
     Ok(rep)
+}
+
+/// What the report's contour figure needs of a response surface: each factor's centre in
+/// natural units and the design's distinct points in natural units with their replicates.
+fn surface_geometry(plan: &Plan, model: &DesignModel) -> report::SurfaceGeometry {
+    let natural = |f: usize, c: f64| match model.coding[f] {
+        FactorCoding::Numeric { centre, half_range } => centre + half_range * c,
+        FactorCoding::Categorical => c,
+    };
+    report::SurfaceGeometry {
+        factors: plan
+            .factors
+            .iter()
+            .zip(&model.coding)
+            .map(|(f, c)| report::SurfaceFactor {
+                name: f.name.clone(),
+                centre: match *c {
+                    FactorCoding::Numeric { centre, .. } => Some(centre),
+                    FactorCoding::Categorical => None,
+                },
+            })
+            .collect(),
+        points: (0..plan.runs.len())
+            .map(|r| report::SurfacePoint {
+                natural: (0..plan.factors.len())
+                    .map(|f| natural(f, coded(plan, model, r, f)[0]))
+                    .collect(),
+                runs: model.replicates.get(r).copied().unwrap_or(1),
+            })
+            .collect(),
+    }
 }
