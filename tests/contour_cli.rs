@@ -10,16 +10,13 @@ use ricochet::plot::svg_check::check_svg;
 use serde_json::Value;
 use std::path::Path;
 
-fn run_study(study: &Path, out: &Path) -> Value {
-    let o = common::run(&[
-        "run",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap()
+/// The field `field` of each entry of the array `v`.
+fn fields<'a>(v: &'a Value, field: &str) -> Vec<&'a Value> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+        .iter()
+        .map(|e| &e[field])
+        .collect()
 }
 
 fn num(v: &Value) -> f64 {
@@ -31,7 +28,7 @@ fn the_ccd_report_holds_the_contour_beside_the_design_model_tables() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report");
     let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/example-ccd-montgomery.toml");
-    let r = run_study(&study, &out);
+    let r = common::run_study(&study, &out);
     let c = &r["design_model"]["contour"];
     // The plotted stationary point is the report's own (the tables' canonical analysis) and the
     // book's maximum: 80.21 % at 86.95 min, 176.53 F (Montgomery 2001, Example 11-1).
@@ -55,8 +52,7 @@ fn the_ccd_report_holds_the_contour_beside_the_design_model_tables() {
     assert!(r["manifest"]
         .as_array()
         .unwrap()
-        .iter()
-        .any(|m| m == "contour.svg"));
+        .contains(&"contour.svg".into()));
     let svg = std::fs::read_to_string(out.join("contour.svg")).unwrap();
     let sum = check_svg(&svg).unwrap();
     for label in [
@@ -164,15 +160,13 @@ name = "y"
 "#,
     );
     let out = dir.path().join("report");
-    let r = run_study(&study, &out);
+    let r = common::run_study(&study, &out);
     let c = &r["design_model"]["contour"];
     let p = &c["plot"];
     let names = ["a", "b", "c"];
-    let ranked: Vec<&str> = r["ranking"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| e["factor"].as_str().unwrap())
+    let ranked: Vec<&str> = fields(&r["ranking"], "factor")
+        .into_iter()
+        .map(|f| f.as_str().unwrap())
         .collect();
     assert_eq!(p["x_label"], ranked[0]);
     assert_eq!(p["y_label"], ranked[1]);
@@ -208,11 +202,9 @@ name = "y"
         );
     }
     // Projected onto the plane: 4 corners of 1 run, 4 edge midpoints of 2, the centre of 3.
-    let mut runs: Vec<u64> = p["points"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|q| q["runs"].as_u64().unwrap())
+    let mut runs: Vec<u64> = fields(&p["points"], "runs")
+        .into_iter()
+        .map(|n| n.as_u64().unwrap())
         .collect();
     runs.sort_unstable();
     assert_eq!(runs, vec![1, 1, 1, 1, 2, 2, 2, 2, 3]);

@@ -122,7 +122,7 @@ fn viridis(t: f64) -> RGBColor {
 /// `max_bands` bands, the first at or below `lo`, the last at or above `hi`.
 pub fn nice_levels(lo: f64, hi: f64, max_bands: usize) -> Vec<f64> {
     let span = hi - lo;
-    if !(span > 0.0) || !span.is_finite() {
+    if span.is_nan() || span <= 0.0 || !span.is_finite() {
         let pad = 0.5_f64.max(0.05 * lo.abs());
         return vec![lo - pad, lo + pad];
     }

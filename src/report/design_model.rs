@@ -325,7 +325,7 @@ fn stationary_2d(q: &Quadratic2) -> Option<(f64, f64, &'static str)> {
     // grad = 0: [2xx xy; xy 2yy] (x, y) = -(x, y coefficients), by Cramer's rule.
     let (a, b, d) = (2.0 * q.xx, q.xy, 2.0 * q.yy);
     let det = a * d - b * b;
-    if !(det.abs() > 1e-12 * (a * d).abs().max(b * b)) {
+    if det.is_nan() || det.abs() <= 1e-12 * (a * d).abs().max(b * b) {
         return None;
     }
     let x = (-q.x * d + q.y * b) / det;

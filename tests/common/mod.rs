@@ -48,3 +48,23 @@ pub fn refused(o: &Output) -> String {
     );
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Runs `ricochet run STUDY --out OUT --quiet`, asserts it succeeded and returns its
+/// `results.json`.
+#[allow(dead_code)] // not every test file that includes this module runs studies
+pub fn run_study(study: &Path, out: &Path) -> serde_json::Value {
+    let o = run(&[
+        "run",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        study.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap()
+}
