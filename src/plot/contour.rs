@@ -377,14 +377,16 @@ fn fill_bands(
         band(levels, p.surface.at(x, y))
     };
     for py in (0..h).step_by(CELL_PX as usize) {
-        let y1 = (py + CELL_PX).min(h) as i32;
+        let y1 = (py + CELL_PX + 1).min(h) as i32;
         let mut start = 0u32;
         let mut current = at(0, py);
         let mut px = CELL_PX;
         loop {
             let next = (px < w).then(|| at(px, py));
             if next != Some(current) {
-                let x1 = px.min(w) as i32;
+                // One px into the next run and row (drawn over by them): no seam between
+                // cells when a browser scales the figure down.
+                let x1 = (px + 1).min(w) as i32;
                 let style = band_colour(current, bands).filled();
                 area.draw(&Rectangle::new(
                     [(start as i32, py as i32), (x1, y1)],
