@@ -760,6 +760,11 @@ mod tests {
             ],
             20,
         );
+        // The house floor: shown at 1:1 on a 1280 px page (at most 1068 px wide), no label
+        // under 11 px.
+        assert!(SIZE.0 <= 1068, "{SIZE:?}");
+        let min = s.min_font_px().unwrap();
+        assert!(min >= 11.0, "a label is {min} px: {:?}", s.texts);
         // The colour bar's level labels: round numbers between the surface's extremes.
         assert!(s.texts.iter().any(|t| t == "80"), "{:?}", s.texts);
         // The design points are white circles (drawn filled, then outlined): their centres
