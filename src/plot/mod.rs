@@ -11,6 +11,7 @@ mod correlation;
 mod critical_angle;
 mod half_normal;
 mod interaction;
+mod isolines;
 mod main_effects;
 mod pareto;
 mod regression;
@@ -19,14 +20,13 @@ pub(crate) mod style;
 pub mod svg_check;
 mod trajectory;
 
-pub use contour::{
-    contour_lines, contour_svg, nice_levels, ContourPlot, ContourPoint, MarkedPoint, Quadratic2,
-};
+pub use contour::{contour_svg, ContourPlot, ContourPoint, MarkedPoint, Quadratic2};
 pub use contribution::{contribution_svg, ContributionBar};
 pub use correlation::{correlation_svg, CorrelationMap};
 pub use critical_angle::{critical_angle_svg, CriticalCurve, PaperPoint, PaperRange};
 pub use half_normal::{half_normal_svg, HalfNormalPoint};
 pub use interaction::{interaction_svg, InteractionData};
+pub use isolines::{contour_lines, nice_levels};
 pub use main_effects::{main_effects_svg, FactorEffect, LevelEffect};
 pub use pareto::{pareto_svg, EffectBar};
 pub use regression::{regression_svg, BandPoint, RegressionPlot};
