@@ -96,6 +96,48 @@ impl Fraction {
         }
         Ok(Self { base, columns })
     }
+    /// The fraction whose k columns are any distinct non-zero masks over `base` (1 to 8) run
+    /// bits that span all of GF(2)^base (so its 2^base runs are distinct), such as a fold-over
+    /// ([`super::fold::fold`]): the defining relation is found by elimination, not assumed.
+    pub fn from_columns(base: usize, columns: Vec<u32>) -> Result<Self, DesignError> {
+        let err = |d: String| DesignError::Parameters {
+            construction: "fractional factorial".into(),
+            detail: d,
+        };
+        if !(1..=8).contains(&base) || columns.len() > MAX_FACTORS {
+            return Err(err(format!(
+                "{} factors in 2^{base} runs: expected 2 to 256 runs and at most {MAX_FACTORS} factors",
+                columns.len()
+            )));
+        }
+        for (i, &c) in columns.iter().enumerate() {
+            if c == 0 || c >= 1 << base || columns[..i].contains(&c) {
+                return Err(err(format!(
+                    "column {c}: expected distinct non-zero columns"
+                )));
+            }
+        }
+        let f = Self { base, columns };
+        if f.rank() < base {
+            return Err(err(format!(
+                "the columns span 2^{} of the 2^{base} runs: the runs repeat",
+                f.rank()
+            )));
+        }
+        Ok(f)
+    }
+    /// The rank of the columns over GF(2) (n for a fraction of 2^n distinct runs).
+    pub fn rank(&self) -> usize {
+        self.factors() - self.generator_words().len()
+    }
+    /// The columns (Yates numbers: bit i is run bit i).
+    pub fn columns(&self) -> &[u32] {
+        &self.columns
+    }
+    /// n: the fraction has 2^n runs.
+    pub fn base(&self) -> usize {
+        self.base
+    }
     /// Runs N = 2^n.
     pub fn runs(&self) -> usize {
         1 << self.base
@@ -108,25 +150,42 @@ impl Fraction {
     pub fn added_columns(&self) -> &[u32] {
         &self.columns[self.base..]
     }
-    /// The generators, for example `["E = ABC", "F = BCD"]`.
+    /// The generators, for example `["E = ABC", "F = BCD"]`: each factor that is not one of the
+    /// independent (basic) factors, taken in order, as the product of basic factors equal to it.
     pub fn generators(&self) -> Vec<String> {
-        self.added_columns()
-            .iter()
-            .enumerate()
-            .map(|(i, &g)| format!("{} = {}", LETTERS[self.base + i], effect_name(g as u64)))
+        self.generator_words()
+            .into_iter()
+            .map(|(j, w)| format!("{} = {}", LETTERS[j], effect_name(w & !(1u64 << j))))
             .collect()
     }
-    /// The generator words over the k factors: added factor i times its interaction.
-    fn generator_words(&self) -> Vec<u64> {
-        self.added_columns()
-            .iter()
-            .enumerate()
-            .map(|(i, &g)| g as u64 | 1u64 << (self.base + i))
-            .collect()
+    /// The generator words over the k factors: each dependent factor (one whose column is a
+    /// sum of earlier independent columns) times that sum, by Gaussian elimination over GF(2).
+    /// For a fraction in standard form the basic factors come first and the words are
+    /// "added factor x its interaction".
+    fn generator_words(&self) -> Vec<(usize, u64)> {
+        // Reduced basis: (vector, the factors whose columns sum to it), one per pivot bit.
+        let mut basis: Vec<(u32, u64)> = Vec::new();
+        let mut words = Vec::new();
+        for (j, &c) in self.columns.iter().enumerate() {
+            let (mut v, mut combo) = (c, 1u64 << j);
+            for &(b, bc) in &basis {
+                if v ^ b < v {
+                    v ^= b;
+                    combo ^= bc;
+                }
+            }
+            if v == 0 {
+                words.push((j, combo));
+            } else {
+                basis.push((v, combo));
+                basis.sort_by(|a, b| b.0.cmp(&a.0));
+            }
+        }
+        words
     }
     /// Every word of the defining relation (the 2^p - 1 non-identity elements), as masks.
     pub fn defining_words(&self) -> Vec<u64> {
-        let gens = self.generator_words();
+        let gens: Vec<u64> = self.generator_words().into_iter().map(|(_, w)| w).collect();
         let mut words = Vec::with_capacity((1 << gens.len()) - 1);
         let mut w = 0u64;
         // Gray code: one generator toggles per step.
@@ -467,6 +526,46 @@ pub struct Blocking {
 /// that no main effect is confounded with blocks and as few two-factor interactions as possible
 /// are (exhaustive over the column choices).
 pub fn block(f: &Fraction, blocks: usize) -> Result<Blocking, DesignError> {
+    block_with(f, blocks, &[])
+}
+
+/// The span of the generators `gens` (every non-empty product), as run-bit masks.
+fn span(gens: &[u32]) -> Vec<u32> {
+    (1u32..1 << gens.len())
+        .map(|m| {
+            (0..gens.len())
+                .filter(|b| m >> b & 1 == 1)
+                .fold(0u32, |acc, b| acc ^ gens[b])
+        })
+        .collect()
+}
+
+/// Every choice of `q` of `0..m` in lexicographic order (one empty choice when q = 0).
+fn choices(m: usize, q: usize) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    if q > m {
+        return out;
+    }
+    let mut idx: Vec<usize> = (0..q).collect();
+    loop {
+        out.push(idx.clone());
+        let mut i = q;
+        while i > 0 && idx[i - 1] == m - q + i - 1 {
+            i -= 1;
+        }
+        if i == 0 {
+            return out;
+        }
+        idx[i - 1] += 1;
+        for j in i..q {
+            idx[j] = idx[j - 1] + 1;
+        }
+    }
+}
+
+/// As [`block`], with the block generators `forced` (run-bit masks, such as the fold-over's
+/// half) kept and the others chosen as there: `blocks` counts all the blocks.
+pub fn block_with(f: &Fraction, blocks: usize, forced: &[u32]) -> Result<Blocking, DesignError> {
     let err = |d: String| DesignError::Parameters {
         construction: "blocking".into(),
         detail: d,
@@ -478,45 +577,29 @@ pub fn block(f: &Fraction, blocks: usize) -> Result<Blocking, DesignError> {
         )));
     }
     let q = blocks.trailing_zeros() as usize;
-    let n = f.base;
+    if forced.len() > q {
+        return Err(err(format!(
+            "{blocks} blocks: the design already has {} blocks",
+            1usize << forced.len()
+        )));
+    }
     let mains: Vec<u32> = f.columns.clone();
     let twos: Vec<(u32, u64)> = (0..f.factors())
         .flat_map(|i| ((i + 1)..f.factors()).map(move |j| (i, j)))
         .map(|(i, j)| (f.columns[i] ^ f.columns[j], 1u64 << i | 1u64 << j))
         .collect();
+    let free: Vec<u32> = (1u32..1 << f.base).collect();
     let mut best: Option<(usize, Vec<u32>)> = None;
-    let free: Vec<u32> = (1u32..1 << n).collect();
-    let mut idx: Vec<usize> = (0..q).collect();
-    if q > free.len() {
-        return Err(err(format!("{blocks} blocks in {} runs", f.runs())));
-    }
-    loop {
-        let gens: Vec<u32> = idx.iter().map(|&i| free[i]).collect();
-        let span: Vec<u32> = (1u32..1 << q)
-            .map(|m| {
-                (0..q)
-                    .filter(|b| m >> b & 1 == 1)
-                    .fold(0u32, |acc, b| acc ^ gens[b])
-            })
-            .collect();
-        let full_rank = span.iter().all(|&v| v != 0);
-        if full_rank && !span.iter().any(|v| mains.contains(v)) {
-            let lost = twos.iter().filter(|(c, _)| span.contains(c)).count();
+    for idx in choices(free.len(), q - forced.len()) {
+        let mut gens = forced.to_vec();
+        gens.extend(idx.iter().map(|&i| free[i]));
+        let sp = span(&gens);
+        let full_rank = sp.iter().all(|&v| v != 0);
+        if full_rank && !sp.iter().any(|v| mains.contains(v)) {
+            let lost = twos.iter().filter(|(c, _)| sp.contains(c)).count();
             if best.as_ref().is_none_or(|(b, _)| lost < *b) {
                 best = Some((lost, gens));
             }
-        }
-        let m = free.len();
-        let mut i = q;
-        while i > 0 && idx[i - 1] == m - q + i - 1 {
-            i -= 1;
-        }
-        if i == 0 {
-            break;
-        }
-        idx[i - 1] += 1;
-        for j in i..q {
-            idx[j] = idx[j - 1] + 1;
         }
     }
     let (_, gens) = best.ok_or_else(|| {
@@ -525,16 +608,10 @@ pub fn block(f: &Fraction, blocks: usize) -> Result<Blocking, DesignError> {
             f.runs()
         ))
     })?;
-    let span: Vec<u32> = (1u32..1 << q)
-        .map(|m| {
-            (0..q)
-                .filter(|b| m >> b & 1 == 1)
-                .fold(0, |acc, b| acc ^ gens[b])
-        })
-        .collect();
+    let sp = span(&gens);
     let mut confounded: Vec<u64> = twos
         .iter()
-        .filter(|(c, _)| span.contains(c))
+        .filter(|(c, _)| sp.contains(c))
         .map(|&(_, e)| e)
         .collect();
     confounded.sort_unstable_by_key(|&e| effect_name(e));
@@ -549,10 +626,33 @@ pub fn block(f: &Fraction, blocks: usize) -> Result<Blocking, DesignError> {
         .collect();
     Ok(Blocking {
         blocks,
-        generators: gens.iter().map(|&g| effect_name(g as u64)).collect(),
+        generators: gens.iter().map(|&g| run_effect_name(f, g)).collect(),
         confounded_two_factor: confounded.into_iter().map(effect_name).collect(),
         block_of_run,
     })
+}
+
+/// Names a run-bit mask as the product of the independent (basic) factors whose columns
+/// multiply to it (for a fraction in standard form, the basic-factor letters of the mask).
+fn run_effect_name(f: &Fraction, g: u32) -> String {
+    let dependent: Vec<usize> = f.generator_words().iter().map(|&(j, _)| j).collect();
+    let basic: Vec<usize> = (0..f.factors())
+        .filter(|j| !dependent.contains(j))
+        .collect();
+    (1u64..1 << basic.len())
+        .find(|e| {
+            (0..basic.len())
+                .filter(|i| e >> i & 1 == 1)
+                .fold(0u32, |acc, i| acc ^ f.columns[basic[i]])
+                == g
+        })
+        .map(|e| {
+            (0..basic.len())
+                .filter(|i| e >> i & 1 == 1)
+                .map(|i| LETTERS[basic[i]])
+                .collect()
+        })
+        .expect("the basic columns span every run-bit mask")
 }
 
 /// The full fold-over: the matrix followed by its mirror image (every sign reversed), which

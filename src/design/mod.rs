@@ -44,6 +44,7 @@ pub mod catalogue;
 pub mod construct;
 pub mod csv;
 pub mod dsd;
+pub mod fold;
 pub mod fractional;
 pub mod galois;
 pub mod gwlp;
