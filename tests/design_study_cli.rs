@@ -566,3 +566,392 @@ fn plan_sheet_lists_every_run_of_a_ccd_at_its_natural_values() {
         "{csv}"
     );
 }
+
+/// The ANOVA row of `source`: (SS, F, p).
+fn anova_row(r: &Value, source: &str) -> (f64, f64, f64) {
+    let row = r["anova"][0]["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|x| x["source"] == source)
+        .unwrap_or_else(|| panic!("no ANOVA row {source}"));
+    (num(&row["ss"]), num(&row["f"]), num(&row["p"]))
+}
+
+/// Checks every `(source, ss, F, p)` row and `(term, estimate, std_error)` coefficient.
+fn check_fit(r: &Value, rows: &[(&str, f64, f64, f64)], coefs: &[(&str, f64, f64)]) {
+    for &(s, ss, f, p) in rows {
+        let (a, b, c) = anova_row(r, s);
+        close(a, ss, 1e-8, &format!("SS {s}"));
+        close(b, f, 1e-8, &format!("F {s}"));
+        close(c, p, 1e-7, &format!("p {s}"));
+    }
+    for &(t, b, se) in coefs {
+        let (x, y) = coefficient(r, t);
+        close(x, b, 1e-9, &format!("coefficient {t}"));
+        close(y, se, 1e-8, &format!("std error {t}"));
+    }
+}
+
+#[test]
+fn a_blocked_ccd_fits_the_block_first_and_matches_statsmodels() {
+    // `python3 scripts/statsmodels_design_study.py`, part 3 (statsmodels 0.15 OLS): the
+    // orthogonally blocked CCD, blocks = 2, 6 centre runs (4 with the cube, 2 with the axial
+    // runs at alpha = sqrt(1.5), written 78.88 / 91.12 and 168.88 / 181.12); y a quadratic plus
+    // 1.5 in block 2 plus noise, the rows printed by the script.
+    let tmp = tempfile::tempdir().unwrap();
+    let rows = "80,170,1,76.67\n90,170,1,77.861\n80,180,1,77.402\n90,180,1,79.468\n85,175,1,80.604\n\
+                85,175,1,80.277\n85,175,1,79.892\n85,175,1,80.171\n78.88,175,2,78.962\n91.12,175,2,81.776\n\
+                85,168.88,2,79.412\n85,181.12,2,81.233\n85,175,2,81.655\n85,175,2,81.416\n";
+    common::write(tmp.path(), "ccd.csv", &format!("time,temp,block,y\n{rows}"));
+    let study = common::write(
+        tmp.path(),
+        "ccd.toml",
+        "[study]\ntitle = \"blocked ccd\"\n[design]\nkind = \"ccd\"\nblocks = 2\ncenter = 6\n\
+         [[factor]]\nname = \"time\"\nlevels = [80, 90]\n[[factor]]\nname = \"temp\"\nlevels = [170, 180]\n\
+         [response]\nsource = \"column\"\ndata = \"ccd.csv\"\ncolumn = \"y\"\n",
+    );
+    let r = run_study(&study, &tmp.path().join("out"));
+    check_fit(
+        &r,
+        &[
+            (
+                "block",
+                9.883983246207602,
+                79.4862457460714,
+                4.53541733836474e-05,
+            ),
+            (
+                "time",
+                6.4187599744689585,
+                51.61918226757892,
+                0.0001798416960332728,
+            ),
+            (
+                "temp",
+                2.9823752368685703,
+                23.984036099584657,
+                0.0017584321768522651,
+            ),
+            (
+                "time^2",
+                5.645305637780747,
+                45.39912098783598,
+                0.0002679632727245915,
+            ),
+            (
+                "temp^2",
+                5.9779433604238,
+                48.07416839613305,
+                0.00022447104841231624,
+            ),
+            (
+                "time:temp",
+                0.19140624999998246,
+                1.5392745865559945,
+                0.2546925311679857,
+            ),
+        ],
+        &[
+            ("(Intercept)", 80.97638925613595, 0.14270672490803557),
+            ("block", 0.8489449004984451, 0.09522116955057275),
+            ("time", 0.9578328820505297, 0.13331658549210348),
+            ("temp", 0.6528979673978614, 0.13331658549210337),
+            ("time^2", -1.0688004846904704, 0.15862546930208662),
+            ("temp^2", -1.0998382265846072, 0.15862546930208662),
+            ("time:temp", 0.21875000000001016, 0.1763153047305146),
+        ],
+    );
+    let m = &r["design_model"];
+    assert_eq!(m["df_residual"], 7);
+    close(num(&m["r_squared"]), 0.9738521860743714, 1e-9, "R^2");
+    // The block is its own ANOVA row, never ranked among the factors.
+    let ranked: Vec<&str> = r["ranking"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["factor"].as_str().unwrap())
+        .collect();
+    assert_eq!(ranked.len(), 2, "{ranked:?}");
+    assert!(!ranked.contains(&"block"));
+    // The design table carries the block column; the stationary point is the quadratic's
+    // (statsmodels' coefficients solved by hand: b = (0.95783, 0.65290), B = [[-1.06880,
+    // 0.10938], [0.10938, -1.09984]]: x_s = -B^-1 b / 2 = (0.4795, 0.3445)), a maximum.
+    assert!(r["factors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|f| f["name"] == "block"));
+    let st = &m["stationary"];
+    assert_eq!(st["nature"], "maximum");
+    let b = [0.9578328820505297, 0.6528979673978614];
+    let bb = [
+        [-1.0688004846904704, 0.21875000000001016 / 2.0],
+        [0.21875000000001016 / 2.0, -1.0998382265846072],
+    ];
+    let det = bb[0][0] * bb[1][1] - bb[0][1] * bb[1][0];
+    let xs = [
+        -0.5 * (bb[1][1] * b[0] - bb[0][1] * b[1]) / det,
+        -0.5 * (-bb[1][0] * b[0] + bb[0][0] * b[1]) / det,
+    ];
+    close(num(&st["coded"][0]), xs[0], 1e-9, "x1 stationary");
+    close(num(&st["coded"][1]), xs[1], 1e-9, "x2 stationary");
+}
+
+#[test]
+fn a_folded_fraction_in_two_blocks_matches_statsmodels() {
+    // `python3 scripts/statsmodels_design_study.py`, part 4: 2^(5-2) with D = AB, E = AC
+    // (resolution III), then its full fold-over fired as block 2 (the default); after the fold
+    // I = BCDE, so AB, AC, AD and AE are clear and BC = DE, BD = CE, BE = CD are not.
+    let tmp = tempfile::tempdir().unwrap();
+    let coded = "-1,-1,-1,1,1,1,51.701\n1,-1,-1,-1,-1,1,50.849\n-1,1,-1,-1,1,1,43.763\n1,1,-1,1,-1,1,49.255\n\
+                 -1,-1,1,1,-1,1,51.873\n1,-1,1,-1,1,1,53.804\n-1,1,1,-1,-1,1,44.33\n1,1,1,1,1,1,53.97\n\
+                 1,1,1,-1,-1,2,53.854\n-1,1,1,1,1,2,49.99\n1,-1,1,1,-1,2,54.545\n-1,-1,1,-1,1,2,53.478\n\
+                 1,1,-1,-1,1,2,53.753\n-1,1,-1,1,-1,2,46.235\n1,-1,-1,1,1,2,53.885\n-1,-1,-1,-1,-1,2,50.048\n";
+    let levels: [[&str; 2]; 5] = [
+        ["60", "90"],
+        ["flat", "ogive"],
+        ["0", "4"],
+        ["28", "56"],
+        ["L1", "L2"],
+    ];
+    let mut csv = String::from("charge_g,nose,yaw_deg,cure_days,lot,block,y\n");
+    for line in coded.lines() {
+        let v: Vec<&str> = line.split(',').collect();
+        let mut cells: Vec<String> = (0..5)
+            .map(|i| levels[i][usize::from(v[i] == "1")].to_string())
+            .collect();
+        cells.push(v[5].into());
+        cells.push(v[6].into());
+        csv.push_str(&(cells.join(",") + "\n"));
+    }
+    common::write(tmp.path(), "fold.csv", &csv);
+    let study = common::write(
+        tmp.path(),
+        "fold.toml",
+        "[study]\ntitle = \"fold\"\n[design]\nkind = \"fractional\"\ngenerators = [\"D = AB\", \"E = AC\"]\nfold_over = \"full\"\n\
+         [[factor]]\nname = \"charge_g\"\nlevels = [60, 90]\n[[factor]]\nname = \"nose\"\nlevels = [\"flat\", \"ogive\"]\n\
+         [[factor]]\nname = \"yaw_deg\"\nlevels = [0, 4]\n[[factor]]\nname = \"cure_days\"\nlevels = [28, 56]\n\
+         [[factor]]\nname = \"lot\"\nlevels = [\"L1\", \"L2\"]\n\
+         [response]\nsource = \"column\"\ndata = \"fold.csv\"\ncolumn = \"y\"\n",
+    );
+    let r = run_study(&study, &tmp.path().join("out"));
+    check_fit(
+        &r,
+        &[
+            (
+                "block",
+                16.48969056250002,
+                89.78532213845344,
+                0.00022121431366379856,
+            ),
+            (
+                "charge_g",
+                66.00343806250001,
+                359.3845455271269,
+                7.525653536100512e-06,
+            ),
+            (
+                "nose",
+                39.16569306250001,
+                213.2547214918273,
+                2.719452246568571e-05,
+            ),
+            (
+                "yaw_deg",
+                16.71787656250007,
+                91.02778047566942,
+                0.00021407362221014976,
+            ),
+            (
+                "cure_days",
+                3.586289062500004,
+                19.52711711221808,
+                0.006898730371752884,
+            ),
+            (
+                "lot",
+                11.147251562499985,
+                60.696079693183655,
+                0.0005580078893821493,
+            ),
+            (
+                "charge_g:nose",
+                26.345122562500016,
+                143.4475260215241,
+                7.155966895449977e-05,
+            ),
+            (
+                "charge_g:yaw_deg",
+                0.016065562500002684,
+                0.0874759716642922,
+                0.7793002012863364,
+            ),
+            (
+                "charge_g:cure_days",
+                4.823514062499998,
+                26.26372898262942,
+                0.0036921432412768238,
+            ),
+            (
+                "charge_g:lot",
+                0.013398062500000418,
+                0.07295160288388639,
+                0.7978802539708001,
+            ),
+        ],
+        &[
+            ("(Intercept)", 50.95831250000003, 0.10713801335777104),
+            ("block", 1.0151874999999941, 0.10713801335777097),
+            ("charge_g", 2.0310624999999933, 0.10713801335777101),
+            ("nose", -1.5645625000000072, 0.10713801335777101),
+            ("charge_g:cure_days", -0.5490625000000029, 0.107138013357771),
+        ],
+    );
+    let m = &r["design_model"];
+    assert_eq!(m["df_residual"], 5);
+    let prop = |name: &str| -> String {
+        m["properties"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p[0] == name)
+            .unwrap_or_else(|| panic!("no property {name}"))[1]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    // The engine's defining relation of the 16 runs fired, and the fraction's before.
+    assert_eq!(prop("defining relation"), "I = BCDE");
+    assert_eq!(prop("resolution"), "4");
+    assert!(prop("before the fold-over").contains("I = ABD = ACE = BCDE"));
+    assert!(prop("blocks").contains("the fold-over fired as its own block"));
+    assert_eq!(r["ranking"].as_array().unwrap().len(), 5);
+}
+
+#[test]
+fn blocks_confounding_two_factor_interactions_drop_them_and_say_so() {
+    // The full 2^3 in four blocks (runs = 8, blocks = 4): the block generators must span two
+    // dimensions of interaction columns without a main effect; of AB, AC, BC, ABC the only
+    // such span is {AB, AC, BC} (any span holding ABC holds a main effect: ABC x AB = C), so
+    // all three two-factor interactions are confounded with blocks (Montgomery, DAE 5th ed.,
+    // section 7.7, the 2^3 in four blocks) and the model is blocks (3 df) and main effects.
+    // Blocks numbered as the engine does: 1 + [AB odd] + 2 [AC odd] over the 0/1 levels.
+    let tmp = tempfile::tempdir().unwrap();
+    let mut csv = String::from("a,b,c,block,y\n");
+    for c in 0..2 {
+        for b in 0..2 {
+            for a in 0..2 {
+                let block = 1 + (a + b) % 2 + 2 * ((a + c) % 2);
+                let y = 10 + a + 2 * b + 3 * c + block;
+                csv.push_str(&format!("{a},{b},{c},{block},{y}\n"));
+            }
+        }
+    }
+    common::write(tmp.path(), "d.csv", &csv);
+    let study = common::write(
+        tmp.path(),
+        "s.toml",
+        "[study]\ntitle = \"four blocks\"\n[design]\nkind = \"fractional\"\nruns = 8\nblocks = 4\n\
+         [[factor]]\nname = \"a\"\nlevels = [0, 1]\n[[factor]]\nname = \"b\"\nlevels = [0, 1]\n\
+         [[factor]]\nname = \"c\"\nlevels = [0, 1]\n\
+         [response]\nsource = \"column\"\ndata = \"d.csv\"\ncolumn = \"y\"\n",
+    );
+    let r = run_study(&study, &tmp.path().join("out"));
+    let model = r["design_model"]["model"].as_str().unwrap();
+    assert!(
+        model.contains("a:b, a:c and b:c confounded with blocks and left out of the model"),
+        "{model}"
+    );
+    let rows = r["anova"][0]["rows"].as_array().unwrap();
+    assert_eq!(rows[0]["source"], "block");
+    assert_eq!(rows[0]["df"], 3);
+    // y is exact in the blocks and main effects: the coefficients are half the effects.
+    close(coefficient(&r, "a").0, 0.5, 1e-12, "a");
+    close(coefficient(&r, "c").0, 1.5, 1e-12, "c");
+    // The run sheet of the study lists each run with its block.
+    let o = common::run(&[
+        "plan",
+        "sheet",
+        "--study",
+        study.to_str().unwrap(),
+        "--out",
+        tmp.path().join("sheet").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sheet = fs::read_to_string(tmp.path().join("sheet/run_sheet.csv")).unwrap();
+    assert!(sheet.contains("block"), "{sheet}");
+}
+
+#[test]
+fn bad_block_and_fold_keys_exit_2_naming_file_line_and_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let cases = [
+        (
+            "kind = \"ccd\"\nblocks = 2\nalpha = \"face\"",
+            "line 5",
+            "design.blocks",
+        ),
+        ("kind = \"ccd\"\nblocks = 3", "line 5", "design.blocks"),
+        ("kind = \"bbd\"\nblocks = 2", "line 5", "design.blocks"),
+        (
+            "kind = \"fractional\"\nruns = 4\nblocks = 3",
+            "line 6",
+            "design.blocks",
+        ),
+        (
+            "kind = \"fractional\"\nruns = 4\nfold_over = \"yaw\"",
+            "line 6",
+            "design.fold_over",
+        ),
+        (
+            "kind = \"fractional\"\nruns = 4\nfold_over_block = false",
+            "line 6",
+            "design.fold_over_block",
+        ),
+        (
+            "kind = \"ccd\"\nfold_over = \"full\"",
+            "line 5",
+            "design.fold_over",
+        ),
+        // The full 2^2 has no defining word: its mirror image repeats its runs.
+        (
+            "kind = \"fractional\"\nruns = 4\nfold_over = \"full\"",
+            "line 6",
+            "repeats the fraction's runs",
+        ),
+    ];
+    for (design, line, needle) in cases {
+        let s = study_with_design(tmp.path(), design);
+        let o = common::run(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{design}: {e}");
+        assert!(
+            e.contains("s.toml") && e.contains(line) && e.contains(needle),
+            "{design}: {e}"
+        );
+        assert!(!out.exists(), "{design}: no report folder");
+    }
+}
+
+#[test]
+fn the_shipped_blocked_studies_run_and_fit_the_block_first() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, runs) in [("example-ccd-blocked", 14), ("example-foldover", 16)] {
+        let r = run_study(
+            &repo(&format!("designs/{name}.toml")),
+            &tmp.path().join(name),
+        );
+        let rows = r["anova"][0]["rows"].as_array().unwrap();
+        assert_eq!(rows[0]["source"], "block", "{name}");
+        assert_eq!(rows[0]["df"], 1, "{name}");
+        let props = r["design_model"]["properties"].to_string();
+        assert!(props.contains(&runs.to_string()), "{name}: {props}");
+        assert!(r["ranking"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|e| e["factor"] != "block"));
+    }
+}

@@ -840,6 +840,15 @@ fn study_factors(
                 levels: resolved.levels.clone(),
             }
         })
+        // A blocked design's plan appends its `block` factor after the study's factors.
+        .chain(
+            plan.factors[study.spec.factors.len()..]
+                .iter()
+                .map(|f| Factor {
+                    name: f.name.clone(),
+                    levels: f.levels.clone(),
+                }),
+        )
         .collect();
     Ok((factors, study.spec.study.seed, design))
 }

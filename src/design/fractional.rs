@@ -178,7 +178,7 @@ impl Fraction {
                 words.push((j, combo));
             } else {
                 basis.push((v, combo));
-                basis.sort_by(|a, b| b.0.cmp(&a.0));
+                basis.sort_by_key(|b| std::cmp::Reverse(b.0));
             }
         }
         words

@@ -15,8 +15,10 @@
 use super::resolve::ResolvedFactor;
 use super::spec::{AlphaSpec, DesignKind, LevelsAt, ModelRole};
 use super::{Study, StudyError};
-use crate::design::{dsd, fractional, optimal, rsm};
+use crate::design::{dsd, optimal, rsm};
 use serde::Serialize;
+
+mod fraction;
 
 /// How a factor's levels enter the fitted model.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -66,9 +68,21 @@ pub struct DesignModel {
     pub region: f64,
     /// Whether the model is the full quadratic (stationary point and canonical analysis).
     pub quadratic: bool,
+    /// For a blocked design: the index of the `block` factor the plan appends after the study's
+    /// factors (a categorical effect fitted first, not ranked among the factors).
+    pub block: Option<usize>,
 }
 
 impl DesignModel {
+    /// Whether plan factor `f` is the block factor rather than one of the study's factors.
+    pub fn is_block(&self, f: usize) -> bool {
+        self.block == Some(f)
+    }
+    /// The study's own factors among the plan's `n` (the block factor, last, left out).
+    pub fn factor_count(&self, n: usize) -> usize {
+        self.block.map_or(n, |b| b.min(n))
+    }
+
     /// A term's name in the study's factor names (`velocity_m_s`, `velocity_m_s^2`,
     /// `nose:velocity_m_s`, `curvature`).
     pub fn term_name(&self, t: Term, factors: &[ResolvedFactor]) -> String {
@@ -97,7 +111,7 @@ pub(super) struct Built {
 }
 
 /// The `[design]` keys other than `kind` and where each applies.
-const KEYS: [(&str, &[DesignKind]); 10] = {
+const KEYS: [(&str, &[DesignKind]); 13] = {
     use DesignKind::*;
     [
         ("array", &[Array]),
@@ -110,6 +124,9 @@ const KEYS: [(&str, &[DesignKind]); 10] = {
         ("levels_at", &[Ccd]),
         ("criterion", &[Optimal]),
         ("exclude", &[Optimal]),
+        ("blocks", &[Fractional, Ccd]),
+        ("fold_over", &[Fractional]),
+        ("fold_over_block", &[Fractional]),
     ]
 };
 
@@ -127,6 +144,9 @@ pub(super) fn check_keys(study: &Study) -> Result<(), StudyError> {
         d.levels_at.is_some(),
         d.criterion.is_some(),
         !d.exclude.is_empty(),
+        d.blocks.is_some(),
+        d.fold_over.is_some(),
+        d.fold_over_block.is_some(),
     ];
     let mut keys: Vec<(&str, &[DesignKind], bool)> = KEYS
         .iter()
@@ -289,6 +309,7 @@ fn from_coded(
     factors: &[ResolvedFactor],
     numeric: &[Option<NumericFactor>],
     coded: &[Vec<f64>],
+    block: Option<&[usize]>,
 ) -> Result<CodedRuns, StudyError> {
     let mut out: Vec<ResolvedFactor> = Vec::new();
     let mut labels: Vec<Vec<String>> = vec![Vec::new(); coded.len()];
@@ -337,6 +358,12 @@ fn from_coded(
             ..fac.clone()
         });
     }
+    if let Some(b) = block {
+        out.push(block_factor(study, factors, b)?);
+        for (r, &x) in b.iter().enumerate() {
+            labels[r].push(x.to_string());
+        }
+    }
     let mut runs: Vec<Vec<usize>> = Vec::new();
     let mut replicates: Vec<usize> = Vec::new();
     for row in &labels {
@@ -361,6 +388,31 @@ fn from_coded(
     Ok((out, runs, replicates))
 }
 
+/// The `block` factor of a blocked design (levels 1..=B, data column `block`), refused when a
+/// study factor already has that name or column.
+fn block_factor(
+    study: &Study,
+    factors: &[ResolvedFactor],
+    block: &[usize],
+) -> Result<ResolvedFactor, StudyError> {
+    if let Some(f) = factors
+        .iter()
+        .find(|f| f.name == BLOCK || f.column == BLOCK)
+    {
+        return Err(key_error(study, "blocks", format!("the design has blocks, which the run sheet and the data name `{BLOCK}`, but factor '{}' already uses that name: rename it", f.name)));
+    }
+    let n = block.iter().copied().max().unwrap_or(1);
+    Ok(ResolvedFactor {
+        name: BLOCK.into(),
+        levels: (1..=n).map(|b| b.to_string()).collect(),
+        model: None,
+        column: BLOCK.into(),
+    })
+}
+
+/// The name (and data column) of the block factor.
+pub const BLOCK: &str = "block";
+
 /// Resolves a design of kind other than `array` for the checked `factors` and the requested
 /// `interactions` (factor index pairs).
 pub(super) fn build(
@@ -369,7 +421,7 @@ pub(super) fn build(
     interactions: &[(usize, usize)],
 ) -> Result<Built, StudyError> {
     match study.spec.design.kind {
-        DesignKind::Fractional => fraction(study, factors, interactions),
+        DesignKind::Fractional => fraction::fraction(study, factors, interactions),
         DesignKind::Ccd | DesignKind::Bbd => surface(study, factors),
         DesignKind::Optimal => optimal_design(study, factors, interactions),
         DesignKind::Dsd => screening(study, factors, interactions),
@@ -396,232 +448,41 @@ fn list(items: &[String]) -> String {
     }
 }
 
-/// A two-level fraction: by `runs` (the minimum-aberration one) or by `generators`.
-fn fraction(
-    study: &Study,
-    factors: &[ResolvedFactor],
-    interactions: &[(usize, usize)],
-) -> Result<Built, StudyError> {
-    let d = &study.spec.design;
-    let k = factors.len();
-    let center = d.center.unwrap_or(0);
-    rsm::check_center("fractional factorial", center).map_err(engine_error(study, "center"))?;
-    let f = match (&d.generators, d.runs) {
-        (Some(_), Some(_)) | (None, None) => {
-            return Err(key_error(study, if d.runs.is_some() { "runs" } else { "generators" }, "kind = \"fractional\" takes either `runs` (the minimum-aberration fraction) or `generators` (e.g. [\"D = ABC\"]), not both and not neither".into()));
-        }
-        (Some(g), None) => {
-            fractional::from_generators(k, g).map_err(engine_error(study, "generators"))?
-        }
-        (None, Some(n)) => {
-            fractional::minimum_aberration(k, n).map_err(engine_error(study, "runs"))?
-        }
-    };
-    if let (Some(want), Some(got)) = (d.resolution, f.resolution()) {
-        if got < want {
-            return Err(key_error(
-                study,
-                "resolution",
-                format!(
-                    "the fraction has resolution {got}, below the {want} asked for ({})",
-                    f.defining_relation()
-                ),
-            ));
-        }
-    }
-    let mut numeric = Vec::new();
-    for fac in factors {
-        if fac.levels.len() != 2 {
-            return Err(levels_error(
-                study,
-                fac,
-                format!(
-                    "factor '{}': a two-level fraction needs two levels, got {}",
-                    fac.name,
-                    fac.levels.len()
-                ),
-            ));
-        }
-        let all_numeric = numeric_levels(study, fac, "a fraction").is_ok();
-        if center > 0 && !all_numeric {
-            return Err(key_error(study, "center", format!("centre runs need every factor numeric (the centre is the midpoint of low and high); factor '{}' has levels {}", fac.name, fac.levels.join(", "))));
-        }
-        numeric.push(if all_numeric {
-            Some(NumericFactor::low_high(study, fac, "a fraction", 1.0)?)
-        } else {
-            None
-        });
-    }
-    let mut coded: Vec<Vec<f64>> = f
-        .matrix()
-        .into_iter()
-        .map(|r| r.into_iter().map(f64::from).collect())
-        .collect();
-    coded.extend(std::iter::repeat_n(vec![0.0; k], center));
-    let (out, runs, replicates) = from_coded(study, factors, &numeric, &coded)?;
-    let name_of = |letters: &str| -> String {
-        letters
-            .chars()
-            .map(|c| {
-                let i = fractional::LETTERS
-                    .iter()
-                    .position(|&l| l == c)
-                    .expect("a factor letter");
-                factors[i].name.clone()
-            })
-            .collect::<Vec<_>>()
-            .join(":")
-    };
-    let aliases: Vec<(String, Vec<String>)> = f
-        .aliases()
-        .into_iter()
-        .map(|a| {
-            (
-                name_of(&a.effect),
-                a.aliases.iter().map(|x| name_of(x)).collect(),
-            )
-        })
-        .collect();
-    let clear: Vec<(usize, usize)> = f
-        .aliases()
-        .iter()
-        .filter(|a| a.effect.len() == 2 && a.aliases.iter().all(|x| x.len() > 2))
-        .map(|a| {
-            let mut it = a.effect.chars().map(|c| {
-                fractional::LETTERS
-                    .iter()
-                    .position(|&l| l == c)
-                    .expect("a factor letter")
-            });
-            let (i, j) = (
-                it.next().expect("two letters"),
-                it.next().expect("two letters"),
-            );
-            (i.min(j), i.max(j))
-        })
-        .collect();
-    for &(a, b) in interactions {
-        let key = (a.min(b), a.max(b));
-        if !clear.contains(&key) {
-            let set = aliases
-                .iter()
-                .find(|(e, _)| *e == format!("{}:{}", factors[key.0].name, factors[key.1].name));
-            return Err(study.invalid("design.interactions", &format!("\"{}\"", factors[a].name), format!(
-                "the interaction {}:{} is not clear in this fraction (aliased with {}); the model of a fraction holds main effects and the clear two-factor interactions only: choose other generators or more runs",
-                factors[key.0].name, factors[key.1].name,
-                set.map(|(_, v)| v.iter().filter(|x| x.matches(':').count() <= 1).cloned().collect::<Vec<_>>().join(", ")).unwrap_or_default()
-            )));
-        }
-    }
-    let mut terms = main_terms(k);
-    terms.extend(clear.iter().map(|&(a, b)| Term::Product(a, b)));
-    let names: Vec<String> = clear
-        .iter()
-        .map(|&(a, b)| format!("{}:{}", factors[a].name, factors[b].name))
-        .collect();
-    let res = f.resolution();
-    let mut model_text = if names.is_empty() {
-        match res {
-            Some(3) => "main effects only (resolution III: main effects are aliased with two-factor interactions, so a large interaction biases them)".to_string(),
-            Some(_) => "main effects only (no two-factor interaction is clear: each is aliased with another)".to_string(),
-            None => "main effects only".to_string(),
-        }
-    } else {
-        format!("main effects and the two-factor interaction{} clear of main effects and of every other two-factor interaction: {}", if names.len() > 1 { "s" } else { "" }, list(&names))
-    };
-    if center > 0 {
-        terms.push(Term::Curvature);
-        model_text.push_str("; a curvature term (the centre runs against the factorial runs, one degree of freedom)");
-    }
-    let mut properties = vec![
-        (
-            "design".to_string(),
-            format!(
-                "2^({k}-{}) fraction, {} runs{}",
-                k - f.runs().trailing_zeros() as usize,
-                f.runs(),
-                if center > 0 {
-                    format!(" and {center} centre runs")
-                } else {
-                    String::new()
-                }
-            ),
-        ),
-        (
-            "factor letters".to_string(),
-            factors
-                .iter()
-                .zip(fractional::LETTERS)
-                .map(|(x, l)| format!("{l} = {}", x.name))
-                .collect::<Vec<_>>()
-                .join(", "),
-        ),
-        (
-            "generators".to_string(),
-            if f.generators().is_empty() {
-                "none (full factorial)".into()
-            } else {
-                f.generators().join(", ")
-            },
-        ),
-        ("defining relation".to_string(), f.defining_relation()),
-        (
-            "resolution".to_string(),
-            res.map_or("full factorial (no defining word)".into(), |r| {
-                r.to_string()
-            }),
-        ),
-        (
-            "wordlength pattern A_1..A_k".to_string(),
-            format!("{:?}", f.wordlength_pattern()),
-        ),
-        (
-            "chosen".to_string(),
-            if d.generators.is_some() {
-                "by the generators in the study".into()
-            } else {
-                "minimum aberration for the factors and runs".into()
-            },
-        ),
-    ];
-    properties.push(("model".into(), model_text.clone()));
-    let array = format!(
-        "2^({k}-{}) fraction{}",
-        k - f.runs().trailing_zeros() as usize,
-        res.map_or(String::new(), |r| format!(", resolution {r}"))
-    );
-    Ok(Built {
-        factors: out,
-        array,
-        runs,
-        warnings: Vec::new(),
-        model: DesignModel {
-            kind: DesignKind::Fractional,
-            properties,
-            aliases,
-            coding: codings(&numeric),
-            terms,
-            model_text,
-            replicates,
-            region: 1.0,
-            quadratic: false,
-        },
-    })
-}
-
-/// The CCD's axial distance from `alpha` (default rotatable).
+/// The CCD's axial distance from `alpha` (default rotatable) and `blocks`: `blocks = 2` is the
+/// orthogonally blocked CCD (Montgomery, DAE section 11.4.3; Box & Draper): a factorial block
+/// and an axial block, each with centre runs, at the alpha that makes the block effect
+/// orthogonal to the quadratic model. So `blocks = 2` implies `alpha = "orthogonal"` and is
+/// refused with any other alpha, and `alpha = "orthogonal"` means the two blocks.
 fn alpha_of(study: &Study) -> Result<(rsm::Alpha, Option<f64>), StudyError> {
-    match &study.spec.design.alpha {
+    let d = &study.spec.design;
+    let named = |n: &str| matches!(&d.alpha, Some(AlphaSpec::Named(x)) if x == n);
+    match (d.blocks, named("orthogonal")) {
+        (None | Some(1), false) => {}
+        (None | Some(2), true) => return Ok((rsm::Alpha::Orthogonal, None)),
+        (Some(2), false) if d.alpha.is_none() => return Ok((rsm::Alpha::Orthogonal, None)),
+        (Some(1), true) => return Err(key_error(study, "blocks", "blocks = 1 with alpha = \"orthogonal\": the orthogonal alpha is that of the CCD in two blocks (factorial and axial); remove `blocks` or choose another alpha".into())),
+        (Some(2), false) => return Err(key_error(study, "blocks", "blocks = 2 splits a CCD into its factorial and axial blocks, whose block effect is orthogonal to the quadratic only at alpha = \"orthogonal\" (Montgomery, DAE 11.4.3): remove `alpha` or set it to \"orthogonal\"".into())),
+        (Some(n), _) => return Err(key_error(study, "blocks", format!("blocks = {n}: a CCD here takes 1 block or 2 (the factorial and axial blocks, orthogonal alpha)"))),
+    }
+    match &d.alpha {
         None => Ok((rsm::Alpha::Rotatable, None)),
         Some(AlphaSpec::Named(n)) => match n.as_str() {
             "rotatable" => Ok((rsm::Alpha::Rotatable, None)),
             "face" => Ok((rsm::Alpha::Face, None)),
-            "orthogonal" => Err(key_error(study, "alpha", "alpha = \"orthogonal\" blocks the design in two, and a study cannot yet tell the blocks apart in its data; use \"rotatable\", \"face\" or a number (`ricochet design ccd --alpha orthogonal` prints the blocked design)".into())),
-            other => Err(key_error(study, "alpha", format!("alpha = \"{other}\": expected \"rotatable\", \"face\" or a number"))),
+            other => Err(key_error(study, "alpha", format!("alpha = \"{other}\": expected \"rotatable\", \"face\", \"orthogonal\" or a number"))),
         },
         Some(AlphaSpec::Value(a)) if a.is_finite() && *a > 0.0 && *a <= 10.0 => Ok((rsm::Alpha::Face, Some(*a))),
         Some(AlphaSpec::Value(a)) => Err(key_error(study, "alpha", format!("alpha = {a}: expected a number above 0 and at most 10"))),
     }
+}
+
+/// Centre runs of a surface design in block `b`.
+fn centre_in(sd: &rsm::SurfaceDesign, b: usize) -> usize {
+    sd.matrix
+        .iter()
+        .zip(&sd.block)
+        .filter(|(r, &x)| x == b && r.iter().all(|v| *v == 0.0))
+        .count()
 }
 
 /// A central composite or Box-Behnken design on the factors' low/high levels.
@@ -629,8 +490,10 @@ fn surface(study: &Study, factors: &[ResolvedFactor]) -> Result<Built, StudyErro
     let d = &study.spec.design;
     let k = factors.len();
     let ccd = d.kind == DesignKind::Ccd;
+    let mut blocked = false;
     let (mut sd, what) = if ccd {
         let (alpha, value) = alpha_of(study)?;
+        blocked = alpha == rsm::Alpha::Orthogonal;
         let center = d.center.unwrap_or_else(|| rsm::default_ccd_center(k));
         let mut sd = rsm::ccd(k, alpha, center).map_err(engine_error(study, "center"))?;
         if let Some(a) = value {
@@ -659,9 +522,20 @@ fn surface(study: &Study, factors: &[ResolvedFactor]) -> Result<Built, StudyErro
         .iter()
         .map(|f| NumericFactor::low_high(study, f, what, at).map(Some))
         .collect::<Result<_, _>>()?;
-    let (out, runs, replicates) = from_coded(study, factors, &numeric, &sd.matrix)?;
+    let (out, runs, replicates) = from_coded(
+        study,
+        factors,
+        &numeric,
+        &sd.matrix,
+        blocked.then_some(sd.block.as_slice()),
+    )?;
     sd.runs = sd.matrix.len();
-    let mut terms = main_terms(k);
+    let mut terms = if blocked {
+        vec![Term::Main(k)]
+    } else {
+        Vec::new()
+    };
+    terms.extend(main_terms(k));
     terms.extend((0..k).map(Term::Square));
     for i in 0..k {
         for j in (i + 1)..k {
@@ -669,7 +543,12 @@ fn surface(study: &Study, factors: &[ResolvedFactor]) -> Result<Built, StudyErro
         }
     }
     let model_text = format!(
-        "the full quadratic in coded units: intercept, {k} linear, {k} square and {} cross-product terms",
+        "{}the full quadratic in coded units: intercept, {k} linear, {k} square and {} cross-product terms",
+        if blocked {
+            "a block effect (2 blocks, 1 df, fitted first) and "
+        } else {
+            ""
+        },
         k * (k - 1) / 2
     );
     let kind_text = if ccd {
@@ -679,10 +558,17 @@ fn surface(study: &Study, factors: &[ResolvedFactor]) -> Result<Built, StudyErro
             2 * k,
             sd.center,
             crate::report::fmt_num(sd.alpha),
-            match (&d.alpha, d.levels_at) {
-                (Some(AlphaSpec::Value(_)), _) => " (given)".to_string(),
-                (Some(AlphaSpec::Named(n)), _) => format!(" ({n})"),
-                (None, _) => " (rotatable)".to_string(),
+            match &d.alpha {
+                Some(AlphaSpec::Value(_)) => " (given)".to_string(),
+                _ if blocked => format!(
+                    " (orthogonal blocking: block 1 the {} cube and {} centre runs, block 2 the {} axial and {} centre runs)",
+                    sd.block.iter().filter(|&&b| b == 1).count() - centre_in(&sd, 1),
+                    centre_in(&sd, 1),
+                    2 * k,
+                    centre_in(&sd, 2)
+                ),
+                Some(AlphaSpec::Named(n)) => format!(" ({n})"),
+                None => " (rotatable)".to_string(),
             }
         )
     } else {
@@ -741,12 +627,19 @@ fn surface(study: &Study, factors: &[ResolvedFactor]) -> Result<Built, StudyErro
             kind: d.kind,
             properties,
             aliases: Vec::new(),
-            coding: codings(&numeric),
+            coding: {
+                let mut c = codings(&numeric);
+                if blocked {
+                    c.push(FactorCoding::Categorical);
+                }
+                c
+            },
             terms,
             model_text,
             replicates,
             region: if ccd { sd.alpha.max(1.0) } else { 1.0 },
             quadratic: true,
+            block: blocked.then_some(k),
         },
     })
 }
@@ -898,6 +791,7 @@ fn optimal_design(
             replicates,
             region: 1.0,
             quadratic: false,
+            block: None,
         },
     })
 }
@@ -947,7 +841,7 @@ fn screening(
             }
         }
     }
-    let (mut out, runs, replicates) = from_coded(study, factors, &numeric, &coded)?;
+    let (mut out, runs, replicates) = from_coded(study, factors, &numeric, &coded, None)?;
     // A written middle level replaces the computed midpoint.
     for (f, t) in three.iter().enumerate() {
         if let Some(levels) = t {
@@ -979,6 +873,7 @@ fn screening(
             replicates,
             region: 1.0,
             quadratic: false,
+            block: None,
         },
     })
 }

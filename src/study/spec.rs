@@ -81,6 +81,13 @@ pub struct DesignSpec {
     pub exclude: Vec<String>,
     /// For `optimal`: random starts of the exchange (default 20).
     pub starts: Option<usize>,
+    /// For `fractional` (2^q blocks) and `ccd` (2: the factorial and axial blocks): blocks.
+    pub blocks: Option<usize>,
+    /// For `fractional`: `full` (every sign reversed) or a factor name (its signs reversed).
+    pub fold_over: Option<String>,
+    /// For `fractional` with `fold_over`: whether the folded half is fired as its own block
+    /// (default true).
+    pub fold_over_block: Option<bool>,
 }
 
 /// The kinds of design a study can name.

@@ -58,7 +58,8 @@ fn coded(plan: &Plan, model: &DesignModel, r: usize, f: usize) -> Vec<f64> {
 }
 
 fn is_centre(plan: &Plan, model: &DesignModel, r: usize) -> bool {
-    (0..plan.factors.len()).all(|f| coded(plan, model, r, f).iter().all(|v| v.abs() < 1e-12))
+    (0..model.factor_count(plan.factors.len()))
+        .all(|f| coded(plan, model, r, f).iter().all(|v| v.abs() < 1e-12))
 }
 
 /// The term's column values in run `r`.
@@ -324,7 +325,7 @@ fn anova_section(c: &Columns, fd: &Fitted, pooled: &[String]) -> AnovaSection {
 /// (numeric: their centre; categorical: the average of their levels).
 fn level_means(plan: &Plan, model: &DesignModel, c: &Columns, fit: &regress::Fit) -> Vec<Vec<f64>> {
     let coef: Vec<f64> = fit.coefficients.iter().map(|x| x.estimate).collect();
-    (0..plan.factors.len())
+    (0..model.factor_count(plan.factors.len()))
         .map(|f| {
             (0..plan.factors[f].levels.len())
                 .map(|l| {
@@ -430,7 +431,7 @@ fn rank(
         .then(|| fd.fit.ss_residual / df_e as f64)
         .filter(|m| *m > 0.0);
     let tested = mse.is_some();
-    let mut rows: Vec<(RankEntry, f64, usize)> = (0..plan.factors.len())
+    let mut rows: Vec<(RankEntry, f64, usize)> = (0..range.len())
         .map(|f| {
             let (ss, df) = fd.factor_ss[f];
             let ms = if df > 0 { ss / df as f64 } else { 0.0 };
@@ -494,6 +495,27 @@ fn rank(
 
 const RULE: &str = "Factors are ranked by their partial F test: all the model's terms that hold the factor (its main effect, square and interactions) dropped together, against the residual error. A factor significant at the study's level ranks above every one that is not; two significant factors are tied when the F test of their mean squares (larger over smaller) is not significant at that level; factors that are not significant are tied with each other.";
 
+/// The responses less the fitted block effect (`y` itself for a design without blocks): the
+/// least-squares fit of the model's other terms to them is exactly the full model's (its
+/// residuals are orthogonal to every column), so the quadratic's stationary point is that of
+/// the model with blocks, at the average block.
+fn without_block(model: &DesignModel, c: &Columns, fit: &regress::Fit, y: &[f64]) -> Vec<f64> {
+    let mut at = 1;
+    let mut out = y.to_vec();
+    for (t, cols) in c.terms.iter().zip(&c.cols) {
+        if matches!(*t, Term::Main(f) if model.is_block(f)) {
+            for (j, (_, v)) in cols.iter().enumerate() {
+                let b = fit.coefficients[at + j].estimate;
+                for (o, x) in out.iter_mut().zip(v) {
+                    *o -= b * x;
+                }
+            }
+        }
+        at += cols.len();
+    }
+    out
+}
+
 /// The response surface's canonical analysis (when every factor is numeric).
 fn stationary(
     plan: &Plan,
@@ -512,22 +534,20 @@ fn stationary(
             },
         })
         .collect();
+    let k = model.factor_count(plan.factors.len());
     let x: Vec<Vec<f64>> = run_of
         .iter()
-        .map(|&r| {
-            (0..plan.factors.len())
-                .map(|f| coded(plan, model, r, f)[0])
-                .collect()
-        })
+        .map(|&r| (0..k).map(|f| coded(plan, model, r, f)[0]).collect())
         .collect();
-    let q = rsm::fit_quadratic(&x, y, &coding).map_err(|e| StudyError::Stats(e.to_string()))?;
-    let k = plan.factors.len();
+    let q =
+        rsm::fit_quadratic(&x, y, &coding[..k]).map_err(|e| StudyError::Stats(e.to_string()))?;
+    let factors = &plan.factors[..k];
     let mut names = vec!["(Intercept)".to_string()];
-    names.extend(plan.factors.iter().map(|f| f.name.clone()));
-    names.extend(plan.factors.iter().map(|f| format!("{}^2", f.name)));
+    names.extend(factors.iter().map(|f| f.name.clone()));
+    names.extend(factors.iter().map(|f| format!("{}^2", f.name)));
     for i in 0..k {
         for j in (i + 1)..k {
-            names.push(format!("{}:{}", plan.factors[i].name, plan.factors[j].name));
+            names.push(format!("{}:{}", factors[i].name, factors[j].name));
         }
     }
     let natural = names
@@ -546,8 +566,7 @@ fn stationary(
             Some(report::StationaryPoint {
                 inside: c.iter().all(|v| v.abs() <= model.region + 1e-9),
                 coded: c.clone(),
-                natural: plan
-                    .factors
+                natural: factors
                     .iter()
                     .zip(n)
                     .map(|(f, &value)| report::NamedValue {
@@ -636,12 +655,18 @@ fn surface_headline(
 }
 
 /// The half-normal plot of a two-level fraction's single-df terms (Lenth's margin when saturated).
-fn half_normal(c: &Columns, fd: &Fitted, unit: &str) -> Option<report::HalfNormalData> {
+fn half_normal(
+    c: &Columns,
+    fd: &Fitted,
+    model: &DesignModel,
+    unit: &str,
+) -> Option<report::HalfNormalData> {
     let coef: Vec<f64> = fd.fit.coefficients.iter().map(|x| x.estimate).collect();
     let mut at = 1;
     let mut contrasts = Vec::new();
     for (i, cols) in c.cols.iter().enumerate() {
-        if cols.len() == 1 && c.terms[i] != Term::Curvature {
+        let block = matches!(c.terms[i], Term::Main(f) if model.is_block(f));
+        if cols.len() == 1 && c.terms[i] != Term::Curvature && !block {
             contrasts.push((
                 c.names[i].clone(),
                 coef[at].signum() * fd.term_ss[i].0.sqrt(),
@@ -685,7 +710,7 @@ pub(super) fn analyse(
     rep.ranking = ranking.clone();
     rep.ranking_rule = RULE.into();
     let (natural_coefficients, stationary_point) = if model.quadratic {
-        stationary(plan, model, &y, &run_of)?
+        stationary(plan, model, &without_block(model, &c, &fd.fit, &y), &run_of)?
     } else {
         (Vec::new(), None)
     };
@@ -767,7 +792,7 @@ pub(super) fn analyse(
         })
         .collect();
     if study.spec.design.kind == super::spec::DesignKind::Fractional {
-        rep.figures.half_normal = half_normal(&c, &fd, &obs.unit);
+        rep.figures.half_normal = half_normal(&c, &fd, model, &obs.unit);
     }
     if !model.quadratic {
         for t in &terms {
