@@ -503,10 +503,26 @@ fn study_with_design(dir: &Path, design: &str) -> PathBuf {
     )
 }
 
+/// Runs a study of each `(design, line, needle)` case: exit 2, the message naming the file,
+/// the line and the needle, and no report folder.
+fn expect_exit_2(dir: &Path, cases: &[(&str, &str, &str)]) {
+    let out = dir.join("out");
+    for &(design, line, needle) in cases {
+        let s = study_with_design(dir, design);
+        let o = common::run(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{design}: {e}");
+        assert!(
+            e.contains("s.toml") && e.contains(line) && e.contains(needle),
+            "{design}: {e}"
+        );
+        assert!(!out.exists(), "{design}: no report folder");
+    }
+}
+
 #[test]
 fn bad_design_keys_exit_2_naming_file_line_and_key() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("out");
     let cases = [
         ("kind = \"ccd\"\nalhpa = 1.5", "line 5", "alhpa"),
         ("kind = \"ccd\"\nruns = 8", "line 5", "design.runs"),
@@ -526,17 +542,7 @@ fn bad_design_keys_exit_2_naming_file_line_and_key() {
             "design.exclude",
         ),
     ];
-    for (design, line, needle) in cases {
-        let s = study_with_design(tmp.path(), design);
-        let o = common::run(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-        let e = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{design}: {e}");
-        assert!(
-            e.contains("s.toml") && e.contains(line) && e.contains(needle),
-            "{design}: {e}"
-        );
-        assert!(!out.exists(), "{design}: no report folder");
-    }
+    expect_exit_2(tmp.path(), &cases);
 }
 
 #[test]
@@ -704,10 +710,12 @@ fn a_folded_fraction_in_two_blocks_matches_statsmodels() {
     // (resolution III), then its full fold-over fired as block 2 (the default); after the fold
     // I = BCDE, so AB, AC, AD and AE are clear and BC = DE, BD = CE, BE = CD are not.
     let tmp = tempfile::tempdir().unwrap();
-    let coded = "-1,-1,-1,1,1,1,51.701\n1,-1,-1,-1,-1,1,50.849\n-1,1,-1,-1,1,1,43.763\n1,1,-1,1,-1,1,49.255\n\
-                 -1,-1,1,1,-1,1,51.873\n1,-1,1,-1,1,1,53.804\n-1,1,1,-1,-1,1,44.33\n1,1,1,1,1,1,53.97\n\
-                 1,1,1,-1,-1,2,53.854\n-1,1,1,1,1,2,49.99\n1,-1,1,1,-1,2,54.545\n-1,-1,1,-1,1,2,53.478\n\
-                 1,1,-1,-1,1,2,53.753\n-1,1,-1,1,-1,2,46.235\n1,-1,-1,1,1,2,53.885\n-1,-1,-1,-1,-1,2,50.048\n";
+    // The engine's `D = AB` has D at +1 where an odd number of A, B are (D = -A*B in -1/+1
+    // products; see the script), so these are the runs it fires.
+    let coded = "-1,-1,-1,-1,-1,1,47.701\n1,-1,-1,1,1,1,52.049\n-1,1,-1,1,-1,1,44.563\n1,1,-1,-1,1,1,51.255\n\
+                 -1,-1,1,-1,1,1,51.073\n1,-1,1,1,-1,1,51.804\n-1,1,1,1,1,1,48.33\n1,1,1,-1,-1,1,52.77\n\
+                 1,1,1,1,1,2,55.054\n-1,1,1,-1,-1,2,45.99\n1,-1,1,-1,1,2,56.545\n-1,-1,1,1,-1,2,54.278\n\
+                 1,1,-1,1,-1,2,51.753\n-1,1,-1,-1,1,2,45.435\n1,-1,-1,-1,-1,2,52.685\n-1,-1,-1,1,1,2,54.048\n";
     let levels: [[&str; 2]; 5] = [
         ["60", "90"],
         ["flat", "ogive"],
@@ -741,71 +749,76 @@ fn a_folded_fraction_in_two_blocks_matches_statsmodels() {
         &[
             (
                 "block",
-                16.48969056250002,
-                89.78532213845344,
-                0.00022121431366379856,
+                16.489690562500005,
+                89.78532213845305,
+                0.0002212143136638008,
             ),
             (
                 "charge_g",
-                66.00343806250001,
-                359.3845455271269,
-                7.525653536100512e-06,
+                66.00343806250004,
+                359.3845455271258,
+                7.525653536100567e-06,
             ),
             (
                 "nose",
-                39.16569306250001,
-                213.2547214918273,
-                2.719452246568571e-05,
+                39.165693062499976,
+                213.25472149182636,
+                2.7194522465686e-05,
             ),
             (
                 "yaw_deg",
-                16.71787656250007,
-                91.02778047566942,
-                0.00021407362221014976,
+                16.7178765625,
+                91.0277804756687,
+                0.00021407362221015372,
             ),
             (
                 "cure_days",
-                3.586289062500004,
-                19.52711711221808,
-                0.006898730371752884,
+                4.436289062499991,
+                24.155313349644157,
+                0.0044173414890109255,
             ),
             (
                 "lot",
-                11.147251562499985,
-                60.696079693183655,
-                0.0005580078893821493,
+                9.371251562499998,
+                51.025872025337684,
+                0.0008350294595660581,
             ),
             (
                 "charge_g:nose",
-                26.345122562500016,
-                143.4475260215241,
-                7.155966895449977e-05,
+                26.345122562500034,
+                143.44752602152371,
+                7.15596689545003e-05,
             ),
             (
                 "charge_g:yaw_deg",
-                0.016065562500002684,
-                0.0874759716642922,
-                0.7793002012863364,
+                0.016065562500001906,
+                0.08747597166428768,
+                0.7793002012863419,
             ),
             (
                 "charge_g:cure_days",
-                4.823514062499998,
-                26.26372898262942,
-                0.0036921432412768238,
+                11.585514062499982,
+                63.082391285542265,
+                0.0005098723271113303,
             ),
             (
                 "charge_g:lot",
-                0.013398062500000418,
-                0.07295160288388639,
-                0.7978802539708001,
+                0.01339806250000053,
+                0.07295160288388673,
+                0.7978802539707995,
             ),
         ],
         &[
-            ("(Intercept)", 50.95831250000003, 0.10713801335777104),
-            ("block", 1.0151874999999941, 0.10713801335777097),
-            ("charge_g", 2.0310624999999933, 0.10713801335777101),
-            ("nose", -1.5645625000000072, 0.10713801335777101),
-            ("charge_g:cure_days", -0.5490625000000029, 0.107138013357771),
+            ("(Intercept)", 50.95831250000003, 0.10713801335777122),
+            ("block", 1.0151874999999921, 0.10713801335777115),
+            ("charge_g", 2.0310624999999947, 0.10713801335777119),
+            ("nose", -1.5645625000000059, 0.10713801335777119),
+            ("lot", 0.7653124999999972, 0.10713801335777118),
+            (
+                "charge_g:cure_days",
+                -0.8509374999999966,
+                0.10713801335777118,
+            ),
         ],
     );
     let m = &r["design_model"];
@@ -886,7 +899,6 @@ fn blocks_confounding_two_factor_interactions_drop_them_and_say_so() {
 #[test]
 fn bad_block_and_fold_keys_exit_2_naming_file_line_and_key() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("out");
     let cases = [
         (
             "kind = \"ccd\"\nblocks = 2\nalpha = \"face\"",
@@ -922,17 +934,7 @@ fn bad_block_and_fold_keys_exit_2_naming_file_line_and_key() {
             "repeats the fraction's runs",
         ),
     ];
-    for (design, line, needle) in cases {
-        let s = study_with_design(tmp.path(), design);
-        let o = common::run(&["run", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-        let e = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{design}: {e}");
-        assert!(
-            e.contains("s.toml") && e.contains(line) && e.contains(needle),
-            "{design}: {e}"
-        );
-        assert!(!out.exists(), "{design}: no report folder");
-    }
+    expect_exit_2(tmp.path(), &cases);
 }
 
 #[test]

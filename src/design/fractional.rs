@@ -316,16 +316,8 @@ impl Search {
         let mut idx: Vec<usize> = (0..p).collect();
         let mut best = (idx.clone(), self.score(&idx));
         loop {
-            let mut i = p;
-            while i > 0 && idx[i - 1] == m - p + i - 1 {
-                i -= 1;
-            }
-            if i == 0 {
+            if !next_choice(&mut idx, m) {
                 return best;
-            }
-            idx[i - 1] += 1;
-            for j in i..p {
-                idx[j] = idx[j - 1] + 1;
             }
             let s = self.score(&idx);
             if s < best.1 {
@@ -549,18 +541,28 @@ fn choices(m: usize, q: usize) -> Vec<Vec<usize>> {
     let mut idx: Vec<usize> = (0..q).collect();
     loop {
         out.push(idx.clone());
-        let mut i = q;
-        while i > 0 && idx[i - 1] == m - q + i - 1 {
-            i -= 1;
-        }
-        if i == 0 {
+        if !next_choice(&mut idx, m) {
             return out;
         }
-        idx[i - 1] += 1;
-        for j in i..q {
-            idx[j] = idx[j - 1] + 1;
-        }
     }
+}
+
+/// Advances `idx` (a strictly increasing choice from `0..m`) to the next choice in
+/// lexicographic order; false when it was the last.
+fn next_choice(idx: &mut [usize], m: usize) -> bool {
+    let q = idx.len();
+    let mut i = q;
+    while i > 0 && idx[i - 1] == m - q + i - 1 {
+        i -= 1;
+    }
+    if i == 0 {
+        return false;
+    }
+    idx[i - 1] += 1;
+    for j in i..q {
+        idx[j] = idx[j - 1] + 1;
+    }
+    true
 }
 
 /// As [`block`], with the block generators `forced` (run-bit masks, such as the fold-over's

@@ -7,6 +7,10 @@
 //! number of replicates each block holds whole replicates; otherwise each replicate is split by an
 //! error column with `blocks` levels (orthogonal to every main effect and requested interaction),
 //! giving `replicates x blocks` blocks. Runs are randomised within each block, blocks in order.
+//! A design that is itself blocked (a blocked fraction, a fold-over, a blocked CCD) names its
+//! blocks by a factor called [`DESIGN_BLOCK`] (`block`, the sheet's own column name): in
+//! [`RunSheet::from_design`] its level is the run's block within the replicate, so such a
+//! sheet is randomised within the design's blocks too.
 
 use super::assign::Assignment;
 use super::DesignError;
@@ -121,6 +125,9 @@ fn randomise_within_blocks(runs: &mut [Run], seed: u64) {
     }
 }
 
+/// The factor by which a blocked design names its blocks (levels `1`, `2`, ...).
+pub const DESIGN_BLOCK: &str = "block";
+
 impl RunSheet {
     /// Builds the sheet for an assignment.
     pub fn build(plan: &Assignment, opt: &Options) -> Result<Self, DesignError> {
@@ -200,6 +207,8 @@ impl RunSheet {
             )));
         }
         opt.check_limits(design_runs.len())?;
+        let design_block = factors.iter().position(|f| f.name == DESIGN_BLOCK);
+        let per_block = design_block.map_or(1, |b| factors[b].levels.len());
         let mut runs = Vec::new();
         for rep in 0..opt.replicates {
             for (row, levels) in design_runs.iter().enumerate() {
@@ -216,7 +225,9 @@ impl RunSheet {
                 }
                 runs.push(Run {
                     run: 0,
-                    block: rep / (opt.replicates / opt.blocks) + 1,
+                    block: rep / (opt.replicates / opt.blocks) * per_block
+                        + design_block.map_or(0, |b| levels[b])
+                        + 1,
                     replicate: rep + 1,
                     std_order: row + 1,
                     values: levels
@@ -311,6 +322,30 @@ mod tests {
         }
         let c = RunSheet::build(&p, &Options { seed: 43, ..o }).unwrap();
         assert_ne!(a.rows, c.rows);
+    }
+
+    #[test]
+    fn a_design_block_factor_randomises_within_the_design_blocks() {
+        // Four runs in two design blocks (std order 1, 3 in block 1; 2, 4 in block 2), two
+        // replicates in one sheet block: blocks 1..4 = (replicate, design block) in order.
+        let fs = vec![
+            Factor::new("x", &["-1", "1"]),
+            Factor::new(DESIGN_BLOCK, &["1", "2"]),
+        ];
+        let runs = vec![vec![0, 0], vec![1, 1], vec![1, 0], vec![0, 1]];
+        let o = Options {
+            replicates: 2,
+            blocks: 1,
+            seed: 5,
+        };
+        let s = RunSheet::from_design("d", &fs, vec![1, 2], &runs, &o).unwrap();
+        let blocks: Vec<usize> = s.rows.iter().map(|r| r.block).collect();
+        assert_eq!(blocks, vec![1, 1, 2, 2, 3, 3, 4, 4]);
+        for r in &s.rows {
+            let design_block = runs[r.std_order - 1][1] + 1;
+            assert_eq!(r.block, (r.replicate - 1) * 2 + design_block);
+            assert_eq!(r.values[1], design_block.to_string());
+        }
     }
 
     #[test]

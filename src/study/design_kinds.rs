@@ -411,7 +411,7 @@ fn block_factor(
 }
 
 /// The name (and data column) of the block factor.
-pub const BLOCK: &str = "block";
+pub const BLOCK: &str = crate::design::runsheet::DESIGN_BLOCK;
 
 /// Resolves a design of kind other than `array` for the checked `factors` and the requested
 /// `interactions` (factor index pairs).
