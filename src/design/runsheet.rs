@@ -327,24 +327,36 @@ mod tests {
     #[test]
     fn a_design_block_factor_randomises_within_the_design_blocks() {
         // Four runs in two design blocks (std order 1, 3 in block 1; 2, 4 in block 2), two
-        // replicates in one sheet block: blocks 1..4 = (replicate, design block) in order.
+        // replicates. In one sheet block both replicates of a design block fire together
+        // (blocks 1, 2); in two sheet blocks (one replicate each) the blocks are (sheet block,
+        // design block) in order: 1..4.
         let fs = vec![
             Factor::new("x", &["-1", "1"]),
             Factor::new(DESIGN_BLOCK, &["1", "2"]),
         ];
         let runs = vec![vec![0, 0], vec![1, 1], vec![1, 0], vec![0, 1]];
-        let o = Options {
-            replicates: 2,
-            blocks: 1,
-            seed: 5,
-        };
-        let s = RunSheet::from_design("d", &fs, vec![1, 2], &runs, &o).unwrap();
-        let blocks: Vec<usize> = s.rows.iter().map(|r| r.block).collect();
-        assert_eq!(blocks, vec![1, 1, 2, 2, 3, 3, 4, 4]);
-        for r in &s.rows {
-            let design_block = runs[r.std_order - 1][1] + 1;
-            assert_eq!(r.block, (r.replicate - 1) * 2 + design_block);
-            assert_eq!(r.values[1], design_block.to_string());
+        for (sheet_blocks, want) in [
+            (1, vec![1, 1, 1, 1, 2, 2, 2, 2]),
+            (2, vec![1, 1, 2, 2, 3, 3, 4, 4]),
+        ] {
+            let o = Options {
+                replicates: 2,
+                blocks: sheet_blocks,
+                seed: 5,
+            };
+            let s = RunSheet::from_design("d", &fs, vec![1, 2], &runs, &o).unwrap();
+            let blocks: Vec<usize> = s.rows.iter().map(|r| r.block).collect();
+            assert_eq!(blocks, want);
+            for r in &s.rows {
+                let design_block = runs[r.std_order - 1][1] + 1;
+                let outer = if sheet_blocks == 1 {
+                    0
+                } else {
+                    r.replicate - 1
+                };
+                assert_eq!(r.block, outer * 2 + design_block);
+                assert_eq!(r.values[1], design_block.to_string());
+            }
         }
     }
 
