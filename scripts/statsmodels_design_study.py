@@ -13,9 +13,8 @@
    axial runs at the values a study writes (rounded to two decimals: 78.88, 91.12, 168.88,
    181.12): a known quadratic plus a block shift plus seeded noise, fitted with a block
    column (-1 block 1, +1 block 2) first and the full quadratic.
-4. The 2^(5-2) fraction D = AB, E = AC as the engine builds it (D = -A*B, E = -A*C: see
-   folded_fraction) (resolution III) followed by its full fold-over as
-   block 2: block, main effects and the clear two-factor interactions AB, AC, AD, AE
+4. The 2^(5-2) fraction D = AB, E = AC (the principal fraction: D = A*B, E = A*C in every run)
+   (resolution III) followed by its full fold-over as block 2: block, main effects and the clear two-factor interactions AB, AC, AD, AE
    (I = BCDE after the fold).
    For 3 and 4 the data rows (rounded to 3 decimals, the values the test writes) are printed,
    then each term's adjusted SS (the rise in the residual SS when the term is dropped), F, p
@@ -121,12 +120,10 @@ def blocked_ccd():
 def folded_fraction():
     rng = np.random.default_rng(7)
     half = []
-    # The design engine's `D = AB` is the column whose level is +1 when an odd number of A, B
-    # are at +1 (its GF(2) mask algebra), that is D = -A*B for a generator of even length (one
-    # of odd length, D = ABC, is the product): so the runs here are D = -AB, E = -AC, the
-    # fraction `ricochet` fires for generators ["D = AB", "E = AC"].
+    # The principal fraction, as the design engine fires ["D = AB", "E = AC"]: D = A*B and
+    # E = A*C in every run, in Yates order (A changes fastest).
     for c, b, a in itertools.product([-1, 1], repeat=3):
-        half.append((a, b, c, -a * b, -a * c))
+        half.append((a, b, c, a * b, a * c))
     runs = [(r, 1) for r in half] + [(tuple(-v for v in r), 2) for r in half]
     out = []
     for (A, B, C, D, E), blk in runs:

@@ -50,7 +50,7 @@ pub fn fold(f: &Fraction, which: &Fold) -> Result<Fraction, DesignError> {
         .zip(&flip)
         .map(|(&c, &fl)| if fl { c | z } else { c })
         .collect();
-    Fraction::from_columns(f.base() + 1, columns).map_err(|_| DesignError::Parameters {
+    Fraction::from_columns(f.base() + 1, columns, f.sign_bits()).map_err(|_| DesignError::Parameters {
         construction: "fold-over".into(),
         detail: format!(
             "{} repeats the fraction's runs: every defining word ({}) holds an even number of the folded factors, so the fold frees nothing",

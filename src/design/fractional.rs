@@ -42,6 +42,10 @@ pub struct Fraction {
     base: usize,
     /// The k columns; the first n are the unit vectors.
     columns: Vec<u32>,
+    /// The run bits that are the levels of factors: a column's level in a run is the product
+    /// of the -1/+1 levels of its bits among these, times -1 for each of its other bits set in
+    /// the run (a fold-over's half bit), so a generator `D = AB` gives D = A * B.
+    sign_bits: u32,
 }
 
 /// One effect of order <= 2 and the effects of order <= 3 aliased with it.
@@ -94,12 +98,22 @@ impl Fraction {
                 columns.len()
             )));
         }
-        Ok(Self { base, columns })
+        Ok(Self {
+            base,
+            columns,
+            sign_bits: (1u32 << base) - 1,
+        })
     }
     /// The fraction whose k columns are any distinct non-zero masks over `base` (1 to 8) run
     /// bits that span all of GF(2)^base (so its 2^base runs are distinct), such as a fold-over
     /// ([`super::fold::fold`]): the defining relation is found by elimination, not assumed.
-    pub fn from_columns(base: usize, columns: Vec<u32>) -> Result<Self, DesignError> {
+    /// `sign_bits` are the run bits that are factors' levels (see [`Fraction::matrix`]); the
+    /// others (a fold's half bit) reverse the sign of the columns that hold them.
+    pub fn from_columns(
+        base: usize,
+        columns: Vec<u32>,
+        sign_bits: u32,
+    ) -> Result<Self, DesignError> {
         let err = |d: String| DesignError::Parameters {
             construction: "fractional factorial".into(),
             detail: d,
@@ -117,7 +131,11 @@ impl Fraction {
                 )));
             }
         }
-        let f = Self { base, columns };
+        let f = Self {
+            base,
+            columns,
+            sign_bits,
+        };
         if f.rank() < base {
             return Err(err(format!(
                 "the columns span 2^{} of the 2^{base} runs: the runs repeat",
@@ -248,13 +266,30 @@ impl Fraction {
             })
             .collect()
     }
-    /// The coded matrix, N rows of -1/+1 in Yates order.
+    /// The run bits that are factors' levels (all of them, but for a fold-over's half bit).
+    pub fn sign_bits(&self) -> u32 {
+        self.sign_bits
+    }
+    /// The coded matrix, N rows of -1/+1 in Yates order: a basic factor is -1 where its run
+    /// bit is 0, and a generated column is the product of the levels of the basic factors in
+    /// its generator (`D = AB`: D = A * B in every run, the principal fraction, whose defining
+    /// words all multiply to +1), times -1 in a fold-over's second half where it is folded.
     pub fn matrix(&self) -> Vec<Vec<i8>> {
         (0..self.runs() as u32)
             .map(|r| {
                 self.columns
                     .iter()
-                    .map(|&c| if (r & c).count_ones() % 2 == 0 { -1 } else { 1 })
+                    .map(|&c| {
+                        // The product of (2 b - 1) over the sign bits of c is -1 to the number
+                        // of them at 0; each other bit of c at 1 reverses it.
+                        let zeros = (c & self.sign_bits & !r).count_ones();
+                        let flips = (c & !self.sign_bits & r).count_ones();
+                        if (zeros + flips) % 2 == 0 {
+                            1
+                        } else {
+                            -1
+                        }
+                    })
                     .collect()
             })
             .collect()
@@ -815,6 +850,38 @@ mod tests {
         );
         for bad in ["E = ABC", "D = ABE", "D ABC", "D = AA", "D = A"] {
             assert!(from_generators(4, &[bad.into()]).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn every_generator_holds_as_written_in_every_run() {
+        // The principal fraction: a generator `D = AB` means D = A * B in -1/+1 levels, for
+        // words of even length too (Montgomery, DAE, section 8.2: the 2^(3-1) with C = AB is
+        // the four runs (-,-,+), (+,-,-), (-,+,-), (+,+,+)).
+        let half = from_generators(3, &["C = AB".into()]).unwrap();
+        assert_eq!(
+            half.matrix(),
+            vec![
+                vec![-1, -1, 1],
+                vec![1, -1, -1],
+                vec![-1, 1, -1],
+                vec![1, 1, 1]
+            ]
+        );
+        // Every defining word of a minimum-aberration fraction, of any length, multiplies to
+        // +1 in every run.
+        for (k, runs) in [(3, 4), (5, 8), (6, 16), (7, 8), (9, 32), (15, 64)] {
+            let f = minimum_aberration(k, runs).unwrap();
+            let m = f.matrix();
+            for w in f.defining_words() {
+                for row in &m {
+                    let product: i32 = (0..k)
+                        .filter(|&i| w >> i & 1 == 1)
+                        .map(|i| i32::from(row[i]))
+                        .product();
+                    assert_eq!(product, 1, "k {k}, {runs} runs, word {}", effect_name(w));
+                }
+            }
         }
     }
 
