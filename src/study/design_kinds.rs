@@ -551,33 +551,7 @@ fn surface(study: &Study, factors: &[ResolvedFactor]) -> Result<Built, StudyErro
         },
         k * (k - 1) / 2
     );
-    let kind_text = if ccd {
-        format!(
-            "central composite, {} cube + {} axial + {} centre runs, alpha = {}{}",
-            sd.runs - 2 * k - sd.center,
-            2 * k,
-            sd.center,
-            crate::report::fmt_num(sd.alpha),
-            match &d.alpha {
-                Some(AlphaSpec::Value(_)) => " (given)".to_string(),
-                _ if blocked => format!(
-                    " (orthogonal blocking: block 1 the {} cube and {} centre runs, block 2 the {} axial and {} centre runs)",
-                    sd.block.iter().filter(|&&b| b == 1).count() - centre_in(&sd, 1),
-                    centre_in(&sd, 1),
-                    2 * k,
-                    centre_in(&sd, 2)
-                ),
-                Some(AlphaSpec::Named(n)) => format!(" ({n})"),
-                None => " (rotatable)".to_string(),
-            }
-        )
-    } else {
-        format!(
-            "Box-Behnken, {} edge-midpoint + {} centre runs",
-            sd.runs - sd.center,
-            sd.center
-        )
-    };
+    let kind_text = surface_kind_text(d, &sd, ccd, blocked, k);
     let coding_text = factors
         .iter()
         .zip(&numeric)
@@ -642,6 +616,44 @@ fn surface(study: &Study, factors: &[ResolvedFactor]) -> Result<Built, StudyErro
             block: blocked.then_some(k),
         },
     })
+}
+
+/// The design's description in the report: its kind, run counts and axial distance, with
+/// the blocking of an orthogonally blocked CCD.
+fn surface_kind_text(
+    d: &super::spec::DesignSpec,
+    sd: &rsm::SurfaceDesign,
+    ccd: bool,
+    blocked: bool,
+    k: usize,
+) -> String {
+    if ccd {
+        format!(
+            "central composite, {} cube + {} axial + {} centre runs, alpha = {}{}",
+            sd.runs - 2 * k - sd.center,
+            2 * k,
+            sd.center,
+            crate::report::fmt_num(sd.alpha),
+            match &d.alpha {
+                Some(AlphaSpec::Value(_)) => " (given)".to_string(),
+                _ if blocked => format!(
+                    " (orthogonal blocking: block 1 the {} cube and {} centre runs, block 2 the {} axial and {} centre runs)",
+                    sd.block.iter().filter(|&&b| b == 1).count() - centre_in(sd, 1),
+                    centre_in(sd, 1),
+                    2 * k,
+                    centre_in(sd, 2)
+                ),
+                Some(AlphaSpec::Named(n)) => format!(" ({n})"),
+                None => " (rotatable)".to_string(),
+            }
+        )
+    } else {
+        format!(
+            "Box-Behnken, {} edge-midpoint + {} centre runs",
+            sd.runs - sd.center,
+            sd.center
+        )
+    }
 }
 
 fn pair_terms(factors: &[ResolvedFactor], interactions: &[(usize, usize)]) -> (Vec<Term>, String) {

@@ -682,40 +682,17 @@ fn half_normal(
     ))
 }
 
-/// Analyses a study whose plan carries a [`DesignModel`] and fills the report.
-pub(super) fn analyse(
+/// The report's section on the design and the model fitted to it.
+fn model_section(
     study: &Study,
-    plan: &Plan,
-    obs: &Observations,
     model: &DesignModel,
-) -> Result<Report, StudyError> {
-    let level = study.spec.analysis.level;
-    let goal = analysis::goal(study)?;
-    let (y, _labels) = flatten(plan, obs);
-    let run_of: Vec<usize> = obs
-        .per_run
-        .iter()
-        .enumerate()
-        .flat_map(|(r, v)| std::iter::repeat_n(r, v.len()))
-        .collect();
-    let (terms, pooled) = model_terms(study, plan, model)?;
-    let c = columns(plan, model, &terms, &run_of);
-    let fd = fit_model(plan, &c, &y, &run_of)?;
-    let means = level_means(plan, model, &c, &fd.fit);
-    let range = range_rows(plan, obs, &means, goal);
-    let (ranking, tested) = rank(plan, &fd, &range, level);
-    let mut rep = analysis::report_skeleton(plan, obs);
-    rep.range = range.clone();
-    rep.anova = vec![anova_section(&c, &fd, &pooled)];
-    rep.ranking = ranking.clone();
-    rep.ranking_rule = RULE.into();
-    let (natural_coefficients, stationary_point) = if model.quadratic {
-        stationary(plan, model, &without_block(model, &c, &fd.fit, &y), &run_of)?
-    } else {
-        (Vec::new(), None)
-    };
+    fd: &Fitted,
+    pooled: &[String],
+    natural_coefficients: Vec<report::NamedValue>,
+    stationary: Option<report::StationaryPoint>,
+) -> report::DesignModelSection {
     let df_e = fd.fit.df_residual;
-    let sec = report::DesignModelSection {
+    report::DesignModelSection {
         kind: study.spec.design.kind.name().into(),
         model: model.model_text.clone()
             + &if pooled.is_empty() {
@@ -754,9 +731,52 @@ pub(super) fn analyse(
         df_residual: df_e,
         lack_of_fit: fd.lack_of_fit.clone(),
         natural_coefficients,
-        stationary: stationary_point,
+        stationary,
         contour: None,
+    }
+}
+
+/// Analyses a study whose plan carries a [`DesignModel`] and fills the report.
+pub(super) fn analyse(
+    study: &Study,
+    plan: &Plan,
+    obs: &Observations,
+    model: &DesignModel,
+) -> Result<Report, StudyError> {
+    let level = study.spec.analysis.level;
+    let goal = analysis::goal(study)?;
+    let (y, _labels) = flatten(plan, obs);
+    let run_of: Vec<usize> = obs
+        .per_run
+        .iter()
+        .enumerate()
+        .flat_map(|(r, v)| std::iter::repeat_n(r, v.len()))
+        .collect();
+    let (terms, pooled) = model_terms(study, plan, model)?;
+    let c = columns(plan, model, &terms, &run_of);
+    let fd = fit_model(plan, &c, &y, &run_of)?;
+    let means = level_means(plan, model, &c, &fd.fit);
+    let range = range_rows(plan, obs, &means, goal);
+    let (ranking, tested) = rank(plan, &fd, &range, level);
+    let mut rep = analysis::report_skeleton(plan, obs);
+    rep.range = range.clone();
+    rep.anova = vec![anova_section(&c, &fd, &pooled)];
+    rep.ranking = ranking.clone();
+    rep.ranking_rule = RULE.into();
+    let (natural_coefficients, stationary_point) = if model.quadratic {
+        stationary(plan, model, &without_block(model, &c, &fd.fit, &y), &run_of)?
+    } else {
+        (Vec::new(), None)
     };
+    let df_e = fd.fit.df_residual;
+    let sec = model_section(
+        study,
+        model,
+        &fd,
+        &pooled,
+        natural_coefficients,
+        stationary_point,
+    );
     let y_label = report::with_unit(
         pretty(&obs.name).split(" (").next().unwrap_or(&obs.name),
         &obs.unit,
