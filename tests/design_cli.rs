@@ -313,6 +313,25 @@ fn fractional_blocks_fold_over_and_centre_points() {
     // 2^(5-2) is resolution III; folded over, 16 runs of resolution IV, plus 2 centre runs.
     assert_eq!(v["runs"], 18);
     assert_eq!(v["resolution"], 4);
+    // The minimum-aberration 2^(5-2) is D = AB, E = AC: I = ABD = ACE = BCDE. The full
+    // fold-over removes the odd words, so the 16 runs have I = BCDE, and A is clear of every
+    // two-factor interaction while BC = DE (by hand).
+    assert_eq!(
+        v["before_fold_over"]["defining_relation"],
+        "I = ABD = ACE = BCDE"
+    );
+    assert_eq!(v["defining_relation"], "I = BCDE");
+    let alias = |e: &str| {
+        v["aliases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|a| a["effect"] == e)
+            .unwrap()["aliases"]
+            .clone()
+    };
+    assert_eq!(alias("A"), serde_json::json!([]));
+    assert_eq!(alias("BC"), serde_json::json!(["DE"]));
     assert_eq!(v["block"].as_array().unwrap().len(), 18);
     let m = v["matrix"].as_array().unwrap();
     assert!(m[17].as_array().unwrap().iter().all(|x| x == 0));

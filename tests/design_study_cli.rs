@@ -12,6 +12,7 @@
 //!   and responses in `results.json` by an independent least-squares solve (nalgebra SVD).
 
 mod common;
+use common::run_study;
 
 use serde_json::Value;
 use std::fs;
@@ -24,19 +25,6 @@ fn repo(p: &str) -> PathBuf {
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Runs `ricochet run STUDY --out OUT --quiet` and returns `results.json`.
-fn run_study(study: &Path, out: &Path) -> Value {
-    let o = common::run(&[
-        "run",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}: {}", study.display(), stderr(&o));
-    serde_json::from_str(&fs::read_to_string(out.join("results.json")).unwrap()).unwrap()
 }
 
 fn num(v: &Value) -> f64 {

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{run, write};
+use common::{run, run_study, write};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -43,19 +43,6 @@ fn shots_file(dir: &Path) -> std::path::PathBuf {
         }
     }
     write(dir, "shots.csv", &text)
-}
-
-/// Runs a study into `out` and returns its results.json.
-fn run_study(study: &Path, out: &Path) -> Value {
-    let o = run(&[
-        "run",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap()
 }
 
 fn json(args: &[&str]) -> Value {

@@ -736,16 +736,20 @@ pub struct FractionalDesign {
     pub factors: usize,
     /// Factor letters.
     pub names: Vec<String>,
-    /// Generators of the fraction, `E = ABC`.
+    /// Generators of the two-level runs printed (after a fold-over, the combined design's),
+    /// `E = ABC`.
     pub generators: Vec<String>,
-    /// Defining relation of the fraction, `I = ABCE = ...`.
+    /// Defining relation of the two-level runs printed, `I = ABCE = ...`.
     pub defining_relation: String,
     /// Resolution of the two-level runs printed (after a fold-over), absent for a full factorial.
     pub resolution: Option<usize>,
     /// `[A_1, ..., A_k]` of the two-level runs printed, from the project's exact GWLP.
     pub wordlength_pattern: Vec<usize>,
-    /// Alias sets of main effects and two-factor interactions (of the fraction before fold-over).
+    /// Alias sets of main effects and two-factor interactions of the two-level runs printed.
     pub aliases: Vec<AliasSet>,
+    /// The fraction's own generators and defining relation, with a fold-over (absent without).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub before_fold_over: Option<BeforeFoldOver>,
     /// The blocking, when asked for.
     pub blocking: Option<Blocking>,
     /// 1-based block of each row (centre runs spread over the blocks in turn).
@@ -756,6 +760,15 @@ pub struct FractionalDesign {
     pub center: usize,
     /// Coded runs: -1/+1, centre runs 0.
     pub matrix: Vec<Vec<i8>>,
+}
+
+/// The fraction a fold-over was made of.
+#[derive(Debug, Clone, Serialize)]
+pub struct BeforeFoldOver {
+    /// Its generators.
+    pub generators: Vec<String>,
+    /// Its defining relation.
+    pub defining_relation: String,
 }
 
 /// Builds the minimum-aberration fraction and everything `design fractional` prints.
@@ -797,6 +810,15 @@ pub fn design(req: &FractionalRequest) -> Result<FractionalDesign, DesignError> 
         m = fold_over(&m);
         blk = blk.iter().chain(blk.iter()).copied().collect();
     }
+    // The runs printed, as a fraction: with a fold-over the engine's combined design (a full
+    // fold-over that frees no word, as of a resolution-IV fraction, repeats the runs, whose
+    // relation is then the fraction's own).
+    let folded = if req.fold_over {
+        super::fold::fold(&f, &super::fold::Fold::Full).ok()
+    } else {
+        None
+    };
+    let printed = folded.as_ref().unwrap_or(&f);
     let nb = req.blocks.max(1);
     let g = super::gwlp::Gwlp::of(&coded_to_array(&m, "fraction"));
     let wlp: Vec<usize> = g
@@ -815,11 +837,15 @@ pub fn design(req: &FractionalRequest) -> Result<FractionalDesign, DesignError> 
             .iter()
             .map(|c| c.to_string())
             .collect(),
-        generators: f.generators(),
-        defining_relation: f.defining_relation(),
+        generators: printed.generators(),
+        defining_relation: printed.defining_relation(),
         resolution: g.resolution(),
         wordlength_pattern: wlp,
-        aliases: f.aliases(),
+        aliases: printed.aliases(),
+        before_fold_over: req.fold_over.then(|| BeforeFoldOver {
+            generators: f.generators(),
+            defining_relation: f.defining_relation(),
+        }),
         blocking,
         block: blk,
         fold_over: req.fold_over,

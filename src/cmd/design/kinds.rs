@@ -270,14 +270,33 @@ pub fn fractional_cmd(a: FractionalArgs) -> CmdResult {
                 })
                 .collect();
             if f != Format::Csv {
+                let (generators, relation) = d
+                    .before_fold_over
+                    .as_ref()
+                    .map_or((&d.generators, &d.defining_relation), |b| {
+                        (&b.generators, &b.defining_relation)
+                    });
                 println!(
                     "2^({}-{}) fraction, {} runs; generators {}; {}",
                     d.factors,
                     d.factors - d.fraction_runs.trailing_zeros() as usize,
                     d.fraction_runs,
-                    d.generators.join(", "),
-                    d.defining_relation
+                    generators.join(", "),
+                    relation
                 );
+                if let Some(b) = &d.before_fold_over {
+                    println!(
+                        "with its full fold-over (mirror image), {} runs; generators {}; {}{}",
+                        2 * d.fraction_runs,
+                        d.generators.join(", "),
+                        d.defining_relation,
+                        if b.defining_relation == d.defining_relation {
+                            " (every defining word has even length: the fold frees nothing and repeats the runs)"
+                        } else {
+                            ""
+                        }
+                    );
+                }
                 println!(
                     "resolution {}, wordlength pattern A1..Ak {:?}",
                     d.resolution
