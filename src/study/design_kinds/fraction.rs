@@ -422,13 +422,23 @@ pub(super) fn fraction(
     let mut properties = properties(study, factors, &fired);
     properties.push(("model".into(), model_text.clone()));
     let res = g.resolution();
+    // A fold-over is named by the fraction it was made of and the runs fired (the 2^(4-1)
+    // with its mirror image is the full 2^4: "2^(4-1) fraction and its fold-over, 16 runs").
+    let p_fired = k - g.runs().trailing_zeros() as usize;
     let array = format!(
-        "2^({k}-{}) {}{}{}",
-        k - g.runs().trailing_zeros() as usize,
-        if fo.is_some() {
-            "folded fraction"
-        } else {
-            "fraction"
+        "{}{}{}",
+        match fo {
+            Some(_) => format!(
+                "2^({k}-{}) fraction and its fold-over, {} runs{}",
+                k - f.runs().trailing_zeros() as usize,
+                g.runs(),
+                if p_fired == 0 {
+                    " (the full factorial)".to_string()
+                } else {
+                    String::new()
+                }
+            ),
+            None => format!("2^({k}-{p_fired}) fraction"),
         },
         res.map_or(String::new(), |r| format!(", resolution {r}")),
         blocking
