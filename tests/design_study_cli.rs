@@ -823,6 +823,13 @@ fn a_folded_fraction_in_two_blocks_matches_statsmodels() {
     assert!(prop("before the fold-over").contains("I = ABD = ACE = BCDE"));
     assert!(prop("blocks").contains("the fold-over fired as its own block"));
     assert_eq!(r["ranking"].as_array().unwrap().len(), 5);
+    // Each factor's share is of all the terms that hold it (its partial F): with interactions
+    // in the model the shares overlap, and the headline says so.
+    let headline = r["headline"].as_str().unwrap();
+    assert!(
+        headline.contains("% of the variation with its interactions"),
+        "{headline}"
+    );
 }
 
 #[test]

@@ -746,8 +746,14 @@ fn answer(
     rep.headline = match (&rep.regression, curve) {
         (Some(reg), true) => ranking::curve_headline(reg, &rep.response.unit),
         (reg, _) => {
-            let mut h = ranking::headline(&rep.ranking, &interactions, level, goal(study)?, tested)
-                + &pooled_note(pooled_significant);
+            let mut h = ranking::headline(
+                &rep.ranking,
+                &interactions,
+                level,
+                goal(study)?,
+                tested,
+                "of the variation",
+            ) + &pooled_note(pooled_significant);
             if let Some(reg) = reg {
                 h.push_str(&format!(
                     " Regression on {}: R^2 = {}, adjusted R^2 = {}.{}",

@@ -151,7 +151,9 @@ pub(crate) fn rule_text(input: &RankingInput<'_>) -> String {
     }
 }
 
-fn describe(e: &RankEntry) -> String {
+/// One factor in words: its F test and its share of the variation, `share` saying what the
+/// share is of (`of the variation`, or with the terms that hold the factor).
+fn describe(e: &RankEntry, share: &str) -> String {
     let mut parts = Vec::new();
     match (e.f, e.p) {
         (Some(f), Some(p)) => parts.push(format!("F = {}, p {}", fmt_num(f), p_text(p))),
@@ -159,7 +161,7 @@ fn describe(e: &RankEntry) -> String {
         _ => {}
     }
     if let Some(c) = e.contribution_pct {
-        parts.push(format!("{} % of the variation", fmt_num(c)));
+        parts.push(format!("{} % {share}", fmt_num(c)));
     }
     if parts.is_empty() {
         e.factor.clone()
@@ -181,17 +183,18 @@ fn list(items: &[String]) -> String {
 }
 
 /// The headline of a factor-ranking study, made from `ranking` alone (plus the significant
-/// interactions and the goal).
+/// interactions and the goal); `share` says what each factor's contribution is a share of.
 pub(crate) fn headline(
     ranking: &[RankEntry],
     interactions_significant: &[String],
     level: f64,
     goal: range::Goal,
     tested: bool,
+    share: &str,
 ) -> String {
     let pct = fmt_num(100.0 * (1.0 - level));
     if !tested {
-        let by: Vec<String> = ranking.iter().map(describe).collect();
+        let by: Vec<String> = ranking.iter().map(|e| describe(e, share)).collect();
         return format!(
             "No F test was possible: the design is saturated (no error degrees of freedom), so the data cannot rank the factors. By mean square: {}. Pool terms into the error (analysis.pool or analysis.pool_auto), or judge the effects on the half-normal plot against Lenth's margin of error.",
             list(&by)
@@ -201,7 +204,7 @@ pub(crate) fn headline(
     let rest: Vec<String> = ranking
         .iter()
         .filter(|e| !e.significant)
-        .map(describe)
+        .map(|e| describe(e, share))
         .collect();
     if significant.is_empty() {
         return format!(
@@ -218,11 +221,11 @@ pub(crate) fn headline(
         .filter(|e| e.factor == first.factor || first.tied_with.contains(&e.factor))
         .collect();
     if top.len() == 1 {
-        out.push_str(&format!("{} matters most", describe(first)));
+        out.push_str(&format!("{} matters most", describe(first, share)));
     } else {
         out.push_str(&format!(
             "{} matter most and cannot be told apart",
-            list(&top.iter().map(|e| describe(e)).collect::<Vec<_>>())
+            list(&top.iter().map(|e| describe(e, share)).collect::<Vec<_>>())
         ));
     }
     let others: Vec<&RankEntry> = significant
@@ -233,7 +236,12 @@ pub(crate) fn headline(
     if !others.is_empty() {
         out.push_str(&format!(
             "; also significant: {}",
-            list(&others.iter().map(|e| describe(e)).collect::<Vec<_>>())
+            list(
+                &others
+                    .iter()
+                    .map(|e| describe(e, share))
+                    .collect::<Vec<_>>()
+            )
         ));
     }
     out.push_str(&format!(" (significant at the {pct} % level)."));
@@ -370,7 +378,7 @@ mod tests {
         assert_eq!(r[1].tied_with, ["nose"]);
         // Velocity is pooled (not significant), so it ranks below both and is tied with none.
         assert!(r[2].tied_with.is_empty());
-        let h = headline(&r, &[], 0.95, range::Goal::Larger, true);
+        let h = headline(&r, &[], 0.95, range::Goal::Larger, true, "of the variation");
         assert!(h.contains("cannot be told apart"), "{h}");
         assert!(h.starts_with("nose (F = 11.77, p = 0.02109"), "{h}");
         assert!(

@@ -493,7 +493,7 @@ fn rank(
     (out, tested)
 }
 
-const RULE: &str = "Factors are ranked by their partial F test: all the model's terms that hold the factor (its main effect, square and interactions) dropped together, against the residual error. A factor significant at the study's level ranks above every one that is not; two significant factors are tied when the F test of their mean squares (larger over smaller) is not significant at that level; factors that are not significant are tied with each other.";
+const RULE: &str = "Factors are ranked by their partial F test: all the model's terms that hold the factor (its main effect, square and interactions) dropped together, against the residual error; its contribution % is the sum of squares of those terms against the total, so an interaction counts for both its factors and the shares can add to more than 100 %. A factor significant at the study's level ranks above every one that is not; two significant factors are tied when the F test of their mean squares (larger over smaller) is not significant at that level; factors that are not significant are tied with each other.";
 
 /// The responses less the fitted block effect (`y` itself for a design without blocks): the
 /// least-squares fit of the model's other terms to them is exactly the full model's (its
@@ -842,9 +842,16 @@ pub(super) fn analyse(
             .filter(|r| r.source.contains(':') && r.p.is_some_and(|p| p < alpha))
             .map(|r| r.source.clone())
             .collect();
+        // A factor's share is of all the terms that hold it (its partial F), so with
+        // interactions in the model the shares overlap: say so where they are given.
+        let share = if terms.iter().any(|t| matches!(t, Term::Product(..))) {
+            "of the variation with its interactions"
+        } else {
+            "of the variation"
+        };
         format!(
             "{} Model: {}.",
-            ranking::headline(&ranking, &inter, level, goal, tested),
+            ranking::headline(&ranking, &inter, level, goal, tested, share),
             model.model_text
         )
     };
