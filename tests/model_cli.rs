@@ -1049,3 +1049,91 @@ fn the_tate_set_erodes_a_flat_rod_as_tate_and_counts_no_rest_as_a_ricochet() {
     assert_eq!(oblique(JOINT_SET)["outcome"], "ricochet");
     assert_eq!(oblique(tate_set)["outcome"], "embed");
 }
+
+/// The first row (t, tip y, speed) of a trajectory CSV whose normal velocity turns outward
+/// inside the target, and the speed of the row before it.
+fn first_reversal(path: &Path) -> Option<(f64, f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    // Columns: t_s 0, tip_y_m 2, vy_m_s 6, speed_m_s 7.
+    rows.windows(2)
+        .find(|w| w[0][6] <= 0.0 && w[1][6] > 0.0 && w[0][2] < 0.0)
+        .map(|w| (w[0][7], w[1][7], -w[0][2]))
+}
+
+#[test]
+fn a_default_set_rest_reversal_is_a_rest_under_the_rest_rule() {
+    // The default set (table1-crack-speed), hemispherical aluminium at 800 m/s and 55 deg: the
+    // old rule calls it a ricochet that "came to rest", which puts the default map's critical
+    // angle at 54.96 deg (all ricochet only above 75.74 deg). Hand check of the JSON and the
+    // trajectory CSV (params/README.md, issue 12 fifth session): the normal velocity reverses in
+    // the step where the speed falls from 32.50 to 17.33 m/s (27 m/s interpolated, 3.4 % of the
+    // impact speed, 0.11 % of its kinetic energy) with the tip 104.1 mm (10.4 calibres) deep,
+    // and the body then stops there (3.5 m/s at the last step); depth 109.3 mm. With
+    // `rest_speed_fraction = 0.1` (80 m/s here) the same path is an embed.
+    let dir = tempfile::tempdir().unwrap();
+    let shot = |params: Option<&Path>, traj: &Path| {
+        let mut args = vec![
+            "simulate",
+            "--nose",
+            "hemispherical",
+            "--material",
+            "aluminium",
+            "--velocity-m-s",
+            "800",
+            "--obliquity-deg",
+            "55",
+            "--trajectory",
+            traj.to_str().unwrap(),
+            "--format",
+            "json",
+        ];
+        if let Some(p) = params {
+            args.extend(["--params", p.to_str().unwrap()]);
+        }
+        json_of(&ricochet(&args))
+    };
+    let old_path = dir.path().join("old.csv");
+    let old = shot(None, &old_path);
+    assert_eq!(old["params"], "table1-crack-speed", "{old}");
+    assert_eq!(old["outcome"], "ricochet", "{old}");
+    assert!(
+        old["warnings"].to_string().contains("came to rest"),
+        "{old}"
+    );
+    let depth_mm = old["depth_m"].as_f64().unwrap() * 1e3;
+    assert!((depth_mm - 109.3).abs() < 1.0, "{depth_mm}");
+    let (before, after, tip_depth_m) = first_reversal(&old_path).expect("a reversal");
+    assert!(
+        before < 40.0 && after > 5.0 && after < before,
+        "{before} {after}"
+    );
+    assert!(tip_depth_m > 0.10 && tip_depth_m < 0.11, "{tip_depth_m}");
+
+    let text = std::fs::read_to_string("params/default.toml").unwrap();
+    let with_rule = text.replacen(
+        "\n[provenance]",
+        "\nrest_speed_fraction = 0.1\n\n[provenance]",
+        1,
+    );
+    assert_ne!(with_rule, text);
+    let set = dir.path().join("rest.toml");
+    std::fs::write(&set, with_rule).unwrap();
+    let new_path = dir.path().join("new.csv");
+    let new = shot(Some(&set), &new_path);
+    assert_eq!(new["outcome"], "embed", "{new}");
+    assert!(
+        !new["warnings"].to_string().contains("came to rest"),
+        "{new}"
+    );
+    // The same path: the rule changes only the name of its ending.
+    assert!((new["depth_m"].as_f64().unwrap() * 1e3 - depth_mm).abs() < 1e-6);
+    assert_eq!(
+        first_reversal(&new_path),
+        Some((before, after, tip_depth_m))
+    );
+}
