@@ -879,9 +879,10 @@ fn surface_geometry(plan: &Plan, model: &DesignModel) -> report::SurfaceGeometry
         FactorCoding::Numeric { centre, half_range } => centre + half_range * c,
         FactorCoding::Categorical => c,
     };
+    // The design's own factors: a blocked design's `block` factor is no axis of the surface.
+    let k = model.factor_count(plan.factors.len());
     report::SurfaceGeometry {
-        factors: plan
-            .factors
+        factors: plan.factors[..k]
             .iter()
             .zip(&model.coding)
             .map(|(f, c)| report::SurfaceFactor {
@@ -894,7 +895,7 @@ fn surface_geometry(plan: &Plan, model: &DesignModel) -> report::SurfaceGeometry
             .collect(),
         points: (0..plan.runs.len())
             .map(|r| report::SurfacePoint {
-                natural: (0..plan.factors.len())
+                natural: (0..k)
                     .map(|f| natural(f, coded(plan, model, r, f)[0]))
                     .collect(),
                 runs: model.replicates.get(r).copied().unwrap_or(1),
