@@ -658,6 +658,10 @@ fn a_blocked_ccd_fits_the_block_first_and_matches_statsmodels() {
     );
     let m = &r["design_model"];
     assert_eq!(m["df_residual"], 7);
+    // The block is no axis of the surface: the blocked CCD's report has its contour figure
+    // (the block factor once kept it out).
+    assert!(m["contour"].is_object(), "no contour: {}", m["contour"]);
+    assert!(tmp.path().join("out/contour.svg").exists());
     close(num(&m["r_squared"]), 0.9738521860743714, 1e-9, "R^2");
     // The block is its own ANOVA row, never ranked among the factors.
     let ranked: Vec<&str> = r["ranking"]
@@ -882,8 +886,22 @@ fn blocks_confounding_two_factor_interactions_drop_them_and_say_so() {
         tmp.path().join("sheet").to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // Each run carries its block: the four blocks of two runs each.
     let sheet = fs::read_to_string(tmp.path().join("sheet/run_sheet.csv")).unwrap();
-    assert!(sheet.contains("block"), "{sheet}");
+    let header: Vec<&str> = sheet.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "block")
+        .expect("a block column");
+    let mut per_block = std::collections::BTreeMap::new();
+    for line in sheet.lines().skip(1) {
+        *per_block
+            .entry(line.split(',').nth(col).unwrap().to_string())
+            .or_insert(0) += 1;
+    }
+    let want: std::collections::BTreeMap<String, i32> =
+        (1..=4).map(|b| (b.to_string(), 2)).collect();
+    assert_eq!(per_block, want, "{sheet}");
 }
 
 #[test]
@@ -938,8 +956,17 @@ fn the_shipped_blocked_studies_run_and_fit_the_block_first() {
         let rows = r["anova"][0]["rows"].as_array().unwrap();
         assert_eq!(rows[0]["source"], "block", "{name}");
         assert_eq!(rows[0]["df"], 1, "{name}");
-        let props = r["design_model"]["properties"].to_string();
-        assert!(props.contains(&runs.to_string()), "{name}: {props}");
+        // The runs fired: the design's `runs` property where it has one (the CCD, whose
+        // repeated centre runs are one row each of the design table), else the table's rows.
+        let fired = r["design_model"]["properties"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p[0] == "runs")
+            .map_or(r["design"]["rows"].as_array().unwrap().len(), |p| {
+                p[1].as_str().unwrap().parse().unwrap()
+            });
+        assert_eq!(fired, runs, "{name}: runs fired");
         assert!(r["ranking"]
             .as_array()
             .unwrap()
