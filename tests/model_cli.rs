@@ -1074,7 +1074,10 @@ fn a_default_set_rest_reversal_is_a_rest_under_the_rest_rule() {
     // the step where the speed falls from 32.50 to 17.33 m/s (27 m/s interpolated, 3.4 % of the
     // impact speed, 0.11 % of its kinetic energy) with the tip 104.1 mm (10.4 calibres) deep,
     // and the body then stops there (3.5 m/s at the last step); depth 109.3 mm. With
-    // `rest_speed_fraction = 0.1` (80 m/s here) the same path is an embed.
+    // `rest_speed_fraction = 0.1` (80 m/s here) the same path is an embed. The depth and the
+    // reversal's speed and place are the model's own output, pinned as regression values; what
+    // the test holds independently is the rule: a reversal at 3.4 % of the impact speed, below
+    // the 10 % threshold, is a rest, and the path is the same under both rules.
     let dir = tempfile::tempdir().unwrap();
     let shot = |params: Option<&Path>, traj: &Path| {
         let mut args = vec![
